@@ -19,10 +19,10 @@ RUN python -c "import tomllib; print('\n'.join(tomllib.load(open('pyproject.toml
 
 COPY README.md ./
 COPY app ./app
-# Install the package, then import the app once so numba compiles every kernel into the pre-built cache.
+# Install the package, then compile every kernel once (the warm-up) into the pre-built cache.
 # At start, python -m app copies that cache to NUMBA_CACHE_DIR (a tmpfs under a read-only root), so nothing compiles.
 RUN pip install --no-deps . \
- && NUMBA_CACHE_DIR="$VISCOSPRING_PREBUILT_NUMBA_CACHE" python -c "import app.main" \
+ && NUMBA_CACHE_DIR="$VISCOSPRING_PREBUILT_NUMBA_CACHE" python -c "from app.web.warmup import warm_kernels; warm_kernels()" \
  && chmod -R a+rX "$VISCOSPRING_PREBUILT_NUMBA_CACHE" \
  && useradd --uid 10001 --user-group --no-create-home --shell /usr/sbin/nologin viscospring
 

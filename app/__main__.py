@@ -1,4 +1,4 @@
-"""``python -m app [--host H] [--port P]``: serve the API and page with uvicorn."""
+"""``python -m app [--host H] [--port P]``: build the service from its settings and serve it with uvicorn."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from pathlib import Path
 
 import uvicorn
 
-from app.fluids import FluidTableError
-from app.settings import Settings, SettingsError
+from app.model.fluids import FluidTableError
+from app.web.settings import Settings, SettingsError
 
 GRACEFUL_SHUTDOWN_S = 10  # on SIGTERM, requests in flight get this long to finish (a simulation takes under a second)
 PREBUILT_CACHE_ENV = "VISCOSPRING_PREBUILT_NUMBA_CACHE"  # a read-only directory of compiled kernels (the container's)
@@ -30,15 +30,16 @@ def prepare_numba_cache() -> None:
 def main(argv: list[str] | None = None) -> int:
     """Parse flags over ``VISCOSPRING_*`` environment settings and run the server."""
     try:
-        defaults = Settings.from_env()
+        defaults = Settings.load()
         parser = argparse.ArgumentParser(prog="python -m app", description="Serve viscospring.")
         parser.add_argument("--host", default=defaults.host, help=f"address to listen on (env VISCOSPRING_HOST, default {defaults.host})")
         parser.add_argument("--port", type=int, default=defaults.port, help=f"TCP port (env VISCOSPRING_PORT, default {defaults.port})")
         args = parser.parse_args(argv)
-        settings = Settings(host=args.host, port=args.port)
+        settings = Settings.load(host=args.host, port=args.port)
         prepare_numba_cache()
-        from app.main import app  # imported here so a broken fluid table is reported as one line
+        from app.main import create_app  # after the settings: a bad setting is reported before anything is imported
 
+        app = create_app(settings)
     except (SettingsError, FluidTableError) as exc:
         print(f"viscospring: {exc}", file=sys.stderr)
         return 2

@@ -1,4 +1,9 @@
-"""The ASGI application: routes, error handlers, static files. ``uvicorn app.main:app``."""
+"""The application factory: ``create_app(settings)`` builds the service; nothing is built at import.
+
+``uvicorn --factory app.main:create_app`` serves it with settings from the environment;
+``python -m app`` does the same with flags on top. The factory loads the fluid table (a bad table
+stops the start); the lifespan warms every kernel and route before the first request.
+"""
 
 from __future__ import annotations
 
@@ -8,6 +13,7 @@ from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Any
 
+import anyio.to_thread
 from fastapi import FastAPI, Request, Response
 from fastapi.exception_handlers import http_exception_handler
 from fastapi.middleware.cors import CORSMiddleware
@@ -17,61 +23,108 @@ from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp
 
-from app import __version__
-from app.api import REQUEST_MODELS, router
-from app.concurrency import SimulationGate
-from app.errors import install_error_handlers
-from app.fluids import fluid_table
-from app.middleware import BodyLimit, RateLimit, SecurityHeaders, docs_csp
-from app.responses import FastJSONResponse
-from app.schemas import SIMULATION_EXAMPLE, SimulationRequest
-from app.settings import Settings
-from app.warmup import warm_kernels, warm_routes
+from app import __version__, api
+from app.model.fluids import load_fluid_table
+from app.web import bounds
+from app.web.concurrency import SimulationGate
+from app.web.errors import field_ranges, install_error_handlers
+from app.web.middleware import BodyLimit, RateLimit, SecurityHeaders, docs_csp
+from app.web.responses import FastJSONResponse
+from app.web.schemas import REQUEST_MODELS
+from app.web.settings import Settings
+from app.web.warmup import warm_kernels, warm_routes
 
 STATIC_DIR = Path(__file__).with_name("static")
 METHOD_NOT_ALLOWED = 405
+FLUID_ID_FIELDS = ("fluid", "fluids")  # request properties that name table fluids; the document lists the table's ids
 
 DESCRIPTION = """
 Simulates a sphere of mass m and radius r on a spring of constant k in a still fluid of
-viscosity eta and density rho_f: `m x'' = -k x - c x'` with Stokes drag `c = 6 pi eta r`,
-solved side by side by fixed-step (euler, semi_implicit_euler, rk4), adaptive (rk45, dop853)
-and implicit (radau, bdf, lsoda) methods, with the closed-form solution (`exact`) as the truth.
+viscosity eta and density rho_f, `m x'' = -k x - F_drag(x')`, solved side by side by fixed-step,
+adaptive and implicit methods against the exact solution (or a tight reference where there is
+none). `GET /catalogue` lists the drag laws, the methods and every field's unit and range.
 All quantities are SI; every field name carries its unit.
 """
 
 
+class Service(FastAPI):
+    """FastAPI with the security headers outermost, so that even a last-resort 500 carries them."""
+
+    docs_policy: str = ""
+
+    def build_middleware_stack(self) -> ASGIApp:
+        """The framework's stack (its error handling, the middleware, the routes) inside :class:`SecurityHeaders`."""
+        return SecurityHeaders(super().build_middleware_stack(), self.docs_policy, __version__)
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
-    """Build the service; settings, the fluid table and the kernels are checked here, so a problem stops the start."""
-    settings = settings or Settings.from_env()
-    fluid_table()
-    warm_kernels()
+    """Build the service from ``settings`` (default: the environment); a bad setting or fluid table raises here."""
+    settings = settings or Settings.load()
+    fluids = load_fluid_table(settings.fluids_file, required=(bounds.DEFAULT_FLUID, bounds.EXAMPLE_FLUID))
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        await warm_routes(app)
+        if settings.warm_up:
+            await anyio.to_thread.run_sync(warm_kernels)
+            await warm_routes(app, app.openapi())
         yield
 
-    app = FastAPI(title="viscospring", version=__version__, description=DESCRIPTION, lifespan=lifespan)
+    app = Service(title="viscospring", version=__version__, description=DESCRIPTION, lifespan=lifespan, docs_url=None, redoc_url=None)
     app.state.settings = settings
+    app.state.fluids = fluids
     app.state.gate = SimulationGate(settings.max_running, settings.max_waiting)
-    app.include_router(router)
-    app.openapi = lambda: _openapi_with_request_models(app)  # type: ignore[method-assign]
+    app.include_router(api.router)
     app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
-    install_error_handlers(app, {"/simulate": SimulationRequest.model_json_schema()})
+    install_error_handlers(app, field_ranges(REQUEST_MODELS))
     app.add_exception_handler(StarletteHTTPException, _method_not_allowed(app))
+    app.openapi = lambda: _openapi(app)  # type: ignore[method-assign]
+    _add_docs(app)
+    if settings.cors_origins:
+        app.add_middleware(
+            CORSMiddleware, allow_origins=list(settings.cors_origins), allow_methods=["GET", "POST"], allow_headers=["content-type"]
+        )
+    app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute)
+    app.add_middleware(BodyLimit)
     return app
 
 
-def _openapi_with_request_models(app: FastAPI) -> dict[str, Any]:
-    """FastAPI's schema plus the request body models, which the handlers validate themselves."""
+def _add_docs(app: Service) -> None:
+    """Swagger UI at ``/docs``, its Content-Security-Policy computed from the very page it serves."""
+    html = bytes(get_swagger_ui_html(openapi_url=app.openapi_url or "/openapi.json", title=f"{app.title} - Swagger UI").body).decode()
+    app.docs_policy = docs_csp(html)
+
+    async def docs(_: Request) -> Response:
+        return Response(html, media_type="text/html")
+
+    app.add_route("/docs", docs, include_in_schema=False)
+
+
+def _list_fluid_ids(node: Any, ids: list[str]) -> None:
+    """Give every fluid-id property of a schema the table's ids as its ``enum`` (custom included where allowed)."""
+    if isinstance(node, dict):
+        if node.get("in") == "query" and node.get("name") in FLUID_ID_FIELDS:
+            _list_fluid_ids({"properties": {node["name"]: node["schema"]}}, ids)
+        for name, spec in node.get("properties", {}).items():
+            if name not in FLUID_ID_FIELDS:
+                continue
+            for option in spec.get("anyOf", [spec]):
+                target = option.get("items", option) if option.get("type") == "array" else option
+                if target.get("type") == "string":
+                    target.pop("pattern", None)
+                    target["enum"] = [*ids, "custom"] if name == "fluid" else list(ids)
+        for value in node.values():
+            _list_fluid_ids(value, ids)
+    elif isinstance(node, list):
+        for value in node:
+            _list_fluid_ids(value, ids)
+
+
+def _openapi(app: FastAPI) -> dict[str, Any]:
+    """FastAPI's document, plus what it cannot infer: the table's fluid ids and a real example run."""
     if app.openapi_schema is None:
         schema = get_openapi(title=app.title, version=app.version, description=app.description, routes=app.routes)
-        components = schema.setdefault("components", {}).setdefault("schemas", {})
-        for model in REQUEST_MODELS:
-            model_schema = model.model_json_schema(ref_template="#/components/schemas/{model}")
-            for name, definition in model_schema.pop("$defs", {}).items():
-                components.setdefault(name, definition)
-            components[model.__name__] = model_schema
+        _list_fluid_ids(schema, list(app.state.fluids))
+        api.document_examples(schema, app.state.fluids)
         app.openapi_schema = schema
     return app.openapi_schema
 
@@ -92,23 +145,3 @@ def _method_not_allowed(app: FastAPI) -> Any:
         return FastJSONResponse({"detail": "Method Not Allowed"}, status_code=METHOD_NOT_ALLOWED, headers=headers)
 
     return handler
-
-
-def secure(api: FastAPI, settings: Settings) -> ASGIApp:
-    """Wrap the whole app: security headers outermost (a 500 carries them too), then the body limit, the rate limit, CORS."""
-    inner: ASGIApp = api
-    if settings.cors_origins:
-        inner = CORSMiddleware(
-            inner, allow_origins=list(settings.cors_origins), allow_methods=["GET", "POST"], allow_headers=["content-type"]
-        )
-    inner = RateLimit(inner, settings.rate_limit_per_minute)
-    inner = BodyLimit(inner)
-    docs_html = get_swagger_ui_html(openapi_url=api.openapi_url or "/openapi.json", title=f"{api.title} - Swagger UI").body.decode()
-    return SecurityHeaders(inner, docs_csp(docs_html))
-
-
-SETTINGS = Settings.from_env()
-api = create_app(SETTINGS)
-app = secure(api, SETTINGS)
-"""The ASGI entry point: ``uvicorn app.main:app``."""
-__all__ = ["SIMULATION_EXAMPLE", "api", "app", "create_app", "secure"]

@@ -29,13 +29,13 @@ from fastapi.encoders import jsonable_encoder
 from fastapi.responses import JSONResponse
 from scipy.integrate import solve_ivp
 
-# Every client here shares one address: the rate limit would measure itself, not the service.
-os.environ.setdefault("VISCOSPRING_RATE_LIMIT_PER_MINUTE", "0")
-
 from app import solver
-from app.main import api
-from app.main import app as service
-from app.physics import SphereOnSpring, acceleration
+from app.main import create_app
+from app.model.sphere import SphereOnSpring
+from app.web.settings import Settings
+
+# Every client here shares one address: the rate limit would measure itself, not the service.
+BENCH_ENV = {"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0"}
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results"
@@ -44,6 +44,7 @@ MASS, K, C, X0, DURATION = 0.5, 10.0, 0.05, 0.1, 20.0
 ETA = C / (6 * math.pi * 0.05)
 SYSTEM = SphereOnSpring(MASS, 0.05, K, ETA, 1000.0, X0)
 PARAMS = SYSTEM.acceleration_parameters
+DYNAMICS = SYSTEM.dynamics
 
 
 def measure(fn: Callable[[], Any], repeats: int) -> dict[str, float]:
@@ -63,7 +64,7 @@ def spread(stats: dict[str, float], scale: float, unit: str, digits: int = 3) ->
 
 def python_rk4(n: int, h: float) -> tuple[float, float]:
     """The same RK4 formulas in plain Python: the baseline of the compiled stepper."""
-    s, d = PARAMS[0], PARAMS[3]
+    s, d = PARAMS[0], PARAMS[2]
     x, v = X0, 0.0
     for _ in range(n):
         k1x, k1v = v, -s * x - d * v
@@ -81,7 +82,7 @@ def python_rk4(n: int, h: float) -> tuple[float, float]:
 def bench_rk4(quick: bool) -> dict[str, Any]:
     steps = 10**6
     plan = solver.plan_steps(steps * 1e-5, 1e-5, 1, 1e-9)
-    compiled = measure(lambda: solver.integrate_fixed(solver.RK4, acceleration, PARAMS, X0, 0.0, plan, 1e6), 3 if quick else 9)
+    compiled = measure(lambda: solver.integrate_fixed(solver.RK4, DYNAMICS, PARAMS, X0, 0.0, plan, 1e6), 3 if quick else 9)
     python_steps = 10**4 if quick else 10**5
     plain = measure(lambda: python_rk4(python_steps, 1e-5), 3)
     per_step = {k: v / steps for k, v in compiled.items() if k != "repeats"}
@@ -102,13 +103,13 @@ def bench_rk4(quick: bool) -> dict[str, Any]:
     }
 
 
-def bench_linear_batch(quick: bool) -> dict[str, Any]:
+def bench_batch(quick: bool) -> dict[str, Any]:
     n = 10_000
-    ones = np.ones(n)
-    args = (solver.RK4, PARAMS[0] * ones, PARAMS[3] * ones, 0 * ones, X0 * ones, 0 * ones, 10.0, 0.01)
-    batch = measure(lambda: solver.integrate_linear_batch(*args), 5 if quick else 15)
+    params = np.tile(PARAMS, (n, 1))
+    args = (solver.RK4, DYNAMICS, params, np.full(n, X0), np.zeros(n), 10.0, np.full(n, 0.01), 1e6)
+    batch = measure(lambda: solver.integrate_fixed_batch(*args), 5 if quick else 15)
     one = solver.plan_steps(10.0, 0.01, 1, 1e-9)
-    single = measure(lambda: [solver.integrate_fixed(solver.RK4, acceleration, PARAMS, X0, 0.0, one, 1e6) for _ in range(100)], 3)
+    single = measure(lambda: [solver.integrate_fixed(solver.RK4, DYNAMICS, PARAMS, X0, 0.0, one, 1e6) for _ in range(100)], 3)
     per_case_single = single["median"] / 100
     return {
         "batch_s": batch,
@@ -131,15 +132,16 @@ def bench_adaptive(quick: bool) -> dict[str, Any]:
     truth = SYSTEM.exact(t_eval)[0]
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
-        return np.array([y[1], acceleration(t, y[0], y[1], PARAMS)])
+        return np.array([y[1], DYNAMICS.compiled(t, y[0], y[1], PARAMS)])
 
     for name, scipy_name in (("rk45", "RK45"), ("dop853", "DOP853")):
         for rtol in (1e-6, 1e-10):
             atol = rtol * 1e-3
             method = solver.METHODS[name]
-            ours_run = solver.integrate_adaptive(method, acceleration, PARAMS, X0, 0.0, DURATION, t_eval, rtol, atol, 10**8)
+            assert isinstance(method, solver.AdaptiveMethod)
+            ours_run = method.integrate(DYNAMICS, PARAMS, X0, 0.0, DURATION, t_eval, rtol, atol, 10**8)
             ours = measure(
-                lambda m=method, r=rtol, a=atol: solver.integrate_adaptive(m, acceleration, PARAMS, X0, 0.0, DURATION, t_eval, r, a, 10**8),
+                lambda m=method, r=rtol, a=atol: m.integrate(DYNAMICS, PARAMS, X0, 0.0, DURATION, t_eval, r, a, 10**8),
                 5 if quick else 15,
             )
             sol = solve_ivp(rhs, (0, DURATION), [X0, 0.0], method=scipy_name, rtol=rtol, atol=atol, t_eval=t_eval)
@@ -183,6 +185,7 @@ def naive_app() -> FastAPI:
         t = np.linspace(0.0, duration_s, max_points + 1)
         system = SphereOnSpring(0.5, 0.05, 10.0, 1.0016e-3, 998.21, 0.1)
         p = system.acceleration_parameters
+        acceleration = system.dynamics.compiled
 
         def rhs(time_s: float, y: np.ndarray) -> np.ndarray:
             return np.array([y[1], acceleration(time_s, y[0], y[1], p)])
@@ -200,7 +203,7 @@ def naive_app() -> FastAPI:
 
 async def _in_process(app_: Any, url: str, repeats: int) -> list[float]:
     async with (
-        api.router.lifespan_context(api),
+        app_.router.lifespan_context(app_),
         httpx.AsyncClient(transport=httpx.ASGITransport(app=app_), base_url="http://bench") as client,
     ):
         await client.get(url)
@@ -217,6 +220,7 @@ def bench_endpoint(quick: bool) -> dict[str, Any]:
     repeats = 20 if quick else 100
     rows, data = [], {}
     naive = naive_app()
+    service = create_app(Settings.load(rate_limit_per_minute=0))
     for label, query in (("default request", ""), ("10,001 points", "?max_points=10000&duration_s=100&time_step_s=0.01")):
         ours = asyncio.run(_in_process(service, "/simulate" + query, repeats))
         theirs = asyncio.run(
@@ -246,9 +250,11 @@ def bench_endpoint(quick: bool) -> dict[str, Any]:
 
 FIRST_REQUEST_SCRIPT = """
 import asyncio, json, time, httpx
-from app.main import api, app
+from app.main import create_app
+from app.web.settings import Settings
+app = create_app(Settings.load(rate_limit_per_minute=0))
 async def main():
-    async with api.router.lifespan_context(api), httpx.AsyncClient(transport=httpx.ASGITransport(app=app), base_url="http://b") as c:
+    async with app.router.lifespan_context(app), httpx.AsyncClient(transport=httpx.ASGITransport(app=app), base_url="http://b") as c:
         t0 = time.perf_counter(); await c.get("/simulate"); first = time.perf_counter() - t0
         for _ in range(98): await c.get("/simulate")
         t0 = time.perf_counter(); await c.get("/simulate"); last = time.perf_counter() - t0
@@ -323,7 +329,8 @@ def bench_http(quick: bool) -> dict[str, Any]:
             sys.executable,
             "-m",
             "uvicorn",
-            "app.main:app",
+            "--factory",
+            "app.main:create_app",
             "--host",
             "127.0.0.1",
             "--port",
@@ -334,6 +341,7 @@ def bench_http(quick: bool) -> dict[str, Any]:
             "warning",
         ],
         cwd=ROOT,
+        env={**os.environ, **BENCH_ENV},
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
@@ -381,7 +389,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=RESULTS / "latest.json", help="where to write the JSON")
     parser.add_argument("--only", nargs="*", default=None, help="run only these sections: rk4 batch adaptive endpoint http")
     args = parser.parse_args(argv)
-    sections = {"rk4": bench_rk4, "batch": bench_linear_batch, "adaptive": bench_adaptive, "endpoint": bench_endpoint, "http": bench_http}
+    sections = {"rk4": bench_rk4, "batch": bench_batch, "adaptive": bench_adaptive, "endpoint": bench_endpoint, "http": bench_http}
     results: dict[str, Any] = {
         "machine": {
             "platform": platform.platform(),

@@ -1,19 +1,25 @@
-"""Shared fixtures: an httpx client talking to the app in process."""
+"""Shared fixtures: apps built from explicit settings, and an httpx client talking to one in process."""
 
 from __future__ import annotations
 
-import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import httpx
 import pytest
 from anyio.from_thread import start_blocking_portal
+from fastapi import FastAPI
+
+from app.main import create_app
+from app.web.settings import Settings
 
 # The suite sends hundreds of requests from one address; the rate limit has its own tests.
-os.environ.setdefault("VISCOSPRING_RATE_LIMIT_PER_MINUTE", "0")
+TEST_SETTINGS = {"rate_limit_per_minute": 0, "warm_up": False}
 
-from app.main import app
+
+def build_app(**overrides: Any) -> FastAPI:
+    """A service built from the test settings with ``overrides`` on top."""
+    return create_app(Settings.load(**(TEST_SETTINGS | overrides)))
 
 
 class InProcessClient:
@@ -33,9 +39,26 @@ class InProcessClient:
         return self.request("POST", url, **kwargs)
 
 
-@pytest.fixture(scope="session")
-def client() -> Iterator[InProcessClient]:
+def client_for(app: Any) -> Iterator[InProcessClient]:
+    """An in-process client of ``app`` (any ASGI app) for the duration of a fixture."""
     with start_blocking_portal() as portal:
         async_client = httpx.AsyncClient(transport=httpx.ASGITransport(app=app), base_url="http://viscospring.test")
         yield InProcessClient(portal, async_client)
         portal.call(async_client.aclose)
+
+
+@pytest.fixture(scope="session")
+def service() -> FastAPI:
+    """The service as the tests use it: rate limit off, no warm-up (kernels compile on first use)."""
+    return build_app()
+
+
+@pytest.fixture(scope="session")
+def client(service: FastAPI) -> Iterator[InProcessClient]:
+    yield from client_for(service)
+
+
+@pytest.fixture(scope="session")
+def make_app() -> Callable[..., FastAPI]:
+    """Build another service with some settings changed."""
+    return build_app

@@ -9,8 +9,9 @@ import pytest
 from scipy.integrate import DOP853, RK45, solve_ivp
 
 from app import solver
-from app.adaptive_rk import DORMAND_PRINCE_54, DORMAND_PRINCE_853
-from app.physics import DragLaw, SphereOnSpring, acceleration
+from app.integrators.embedded import DORMAND_PRINCE_54, DORMAND_PRINCE_853
+from app.model.drag import DRAG_LAWS as LAWS
+from app.model.sphere import SphereOnSpring
 
 SCIPY = {"rk45": RK45, "dop853": DOP853}
 # (viscosity, density): light, moderate, near-critical and heavy damping of the default sphere
@@ -25,7 +26,7 @@ def scipy_run(name: str, system: SphereOnSpring, t_end: float, t_eval: np.ndarra
     def fun(t: float, y: np.ndarray) -> np.ndarray:
         nonlocal calls
         calls += 1
-        return np.array([y[1], acceleration(t, y[0], y[1], p)])
+        return np.array([y[1], system.dynamics.compiled(t, y[0], y[1], p)])
 
     y0 = [x0, system.initial_velocity_m_per_s]
     sol = solve_ivp(fun, (0.0, t_end), y0, method=SCIPY[name].__name__, rtol=rtol, atol=atol, t_eval=t_eval)
@@ -50,17 +51,17 @@ def test_tableaus_are_scipys() -> None:
     np.testing.assert_array_equal(DORMAND_PRINCE_853.e, DOP853.E5)
 
 
-CASES = list(itertools.product(["rk45", "dop853"], list(DragLaw), FLUIDS, TOLERANCES))
+CASES = list(itertools.product(["rk45", "dop853"], list(LAWS), FLUIDS, TOLERANCES))
 
 
 @pytest.mark.parametrize(("name", "law", "fluid", "rtol"), CASES, ids=["-".join(map(str, c)) for c in CASES])
-def test_same_steps_and_answers_as_scipy(name: str, law: DragLaw, fluid: str, rtol: float) -> None:
-    system = SphereOnSpring(0.5, 0.05, 10.0, *FLUIDS[fluid], 0.1, 0.05, drag_law=law)
+def test_same_steps_and_answers_as_scipy(name: str, law: str, fluid: str, rtol: float) -> None:
+    system = SphereOnSpring(0.5, 0.05, 10.0, *FLUIDS[fluid], 0.1, 0.05, drag_law=LAWS[law])
     t_end = 10.0
     t_eval = np.linspace(0.0, t_end, 101)
     atol = rtol * 1e-3
-    ours = solver.integrate_adaptive(
-        solver.METHODS[name], acceleration, system.acceleration_parameters, 0.1, 0.05, t_end, t_eval, rtol, atol, 10**8
+    ours = solver.METHODS[name].integrate(  # type: ignore[union-attr]
+        system.dynamics, system.acceleration_parameters, 0.1, 0.05, t_end, t_eval, rtol, atol, 10**8
     )
     sol, accepted, rejected = scipy_run(name, system, t_end, t_eval, rtol, atol)
     scale = np.max(np.abs(sol.y[0]))
@@ -77,8 +78,8 @@ def test_same_steps_and_answers_as_scipy(name: str, law: DragLaw, fluid: str, rt
         return
     # Where the step size rides the stability boundary (heavy damping at tight tolerances), or where the
     # drag has no second derivative at v = 0 (|v| v, v |v|^0.687), accepting or rejecting a step turns on
-    # the last bit: SciPy itself changes its step count when x0 or rtol moves by an ulp or two. There the
-    # compiled loop must stay within SciPy's own spread over such changes.
+    # the last bit: SciPy itself changes its step count when x0 or rtol moves by an ulp or two. Only there
+    # (SciPy's own counts must actually spread) the compiled loop may differ, and by no more than that spread.
     runs = [(sol, accepted, rejected)]
     for ulps in (1, 2):
         for direction in (1.0, 0.0):
@@ -87,7 +88,24 @@ def test_same_steps_and_answers_as_scipy(name: str, law: DragLaw, fluid: str, rt
                 x0, r = np.nextafter(x0, direction), np.nextafter(r, direction)
             runs.append(scipy_run(name, system, t_end, t_eval, rtol, atol, x0=x0))
             runs.append(scipy_run(name, system, t_end, t_eval, r, atol))
-    counts = [a for _, a, _ in runs]
-    assert min(counts) * 0.99 - 1 <= ours.steps <= max(counts) * 1.01 + 1
-    spread = max(np.max(np.abs(r.y[0] - sol.y[0])) for r, _, _ in runs)
-    assert difference <= max(promised, 3 * spread)
+    spreads = {
+        "accepted": (ours.steps, [a for _, a, _ in runs]),
+        "rejected": (ours.rejected_steps, [r for _, _, r in runs]),
+        "evaluations": (ours.rhs_evaluations, [sol.nfev for sol, _, _ in runs]),
+    }
+    assert any(max(theirs) > min(theirs) for _, theirs in spreads.values()), f"SciPy is steady here, yet we differ: {spreads}"
+    for what, (ours_count, theirs) in spreads.items():
+        width = max(max(theirs) - min(theirs), 1) + 0.01 * max(theirs)
+        assert min(theirs) - width <= ours_count <= max(theirs) + width, (what, ours_count, theirs)
+    # As accurate as SciPy: against a far tighter solution, our error is within SciPy's own (over its ulp-perturbed runs).
+    tight = solve_ivp(
+        lambda t, y: np.array([y[1], system.dynamics.compiled(t, y[0], y[1], system.acceleration_parameters)]),
+        (0.0, t_end),
+        [0.1, 0.05],
+        method="DOP853",
+        rtol=1e-13,
+        atol=1e-16 * scale,
+        t_eval=t_eval,
+    )
+    theirs_error = max(np.max(np.abs(run.y[0] - tight.y[0])) for run, _, _ in runs if run.y.shape == tight.y.shape)
+    assert np.max(np.abs(ours.x - tight.y[0])) <= 3.0 * theirs_error + roundoff

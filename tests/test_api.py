@@ -11,8 +11,11 @@ from typing import Any
 
 import pytest
 
-from app import limits
-from app.fluids import fluid_table
+from app.model.fluids import load_fluid_table
+from app.simulation import budget
+from app.web import bounds
+
+TABLE = load_fluid_table()
 
 
 def strict_json(text: str) -> Any:
@@ -31,22 +34,22 @@ def test_glycerin_gives_rk4_rk45_and_exact(client) -> None:
     body = strict_json(response.text)
     assert set(body["results"]) == {"rk4", "rk45", "exact"}
     assert body["parameters"]["fluid"]["id"] == "glycerin"
-    assert body["parameters"]["mass_kg"] == limits.DEFAULT_MASS_KG
+    assert body["parameters"]["mass_kg"] == bounds.DEFAULT_MASS_KG
     system = body["system"]
-    glycerin = fluid_table()["glycerin"]
-    c = 6 * math.pi * glycerin.viscosity_pa_s * limits.DEFAULT_RADIUS_M
+    glycerin = TABLE["glycerin"]
+    c = 6 * math.pi * glycerin.viscosity_pa_s * bounds.DEFAULT_RADIUS_M
     assert system["drag_coefficient_kg_per_s"] == pytest.approx(c)
     assert system["damping_ratio"] == pytest.approx(c / (2 * math.sqrt(10.0 * 0.5)))
     assert system["regime"] == "underdamped"
     t = body["t_s"]
     assert t[0] == 0.0
-    assert t[-1] == limits.DEFAULT_DURATION_S
-    assert len(t) <= limits.DEFAULT_MAX_POINTS + 1
+    assert t[-1] == bounds.DEFAULT_DURATION_S
+    assert len(t) <= bounds.DEFAULT_MAX_POINTS + 1
     exact_final = body["results"]["exact"]["final"]["x_m"]
     for name in ("rk4", "rk45"):
         result = body["results"][name]
         assert len(result["x_m"]) == len(t) == len(result["v_m_per_s"]) == len(result["energy_j"])
-        assert result["final"]["t_s"] == limits.DEFAULT_DURATION_S
+        assert result["final"]["t_s"] == bounds.DEFAULT_DURATION_S
         assert result["final_abs_error_m"] == pytest.approx(abs(result["final"]["x_m"] - exact_final))
         assert result["max_abs_error_m"] < 1e-6
         assert result["steps"] > 0
@@ -161,8 +164,10 @@ def test_non_finite_json_literals_give_a_valid_json_422(client, literal: str) ->
 @pytest.mark.parametrize(
     ("query", "field", "words"),
     [
-        ("fluid=lava", "fluid", "glycerin"),
-        ("methods=rk4,rk5", "methods", "rk45"),
+        ("fluid=lava", "fluid", "GET /fluids"),
+        ("drag=magic", "drag", "GET /catalogue"),
+        ("methods=rk4,magic", "methods", "GET /catalogue"),
+        ("methods=rk4,rk5", "methods", "GET /catalogue (methods)"),
         ("methods=rk4,rk4", "methods", "at most once"),
         ("methods=", "methods", "methods"),
         ("fluid=water&viscosity_pa_s=1&density_kg_m3=1000", "viscosity_pa_s", "not both"),
@@ -175,7 +180,7 @@ def test_non_finite_json_literals_give_a_valid_json_422(client, literal: str) ->
         ("max_points=1.5", "max_points", "max_points"),
         ("rtol=0", "rtol", "allowed"),
         ("initial_position_m=11", "initial_position_m", "allowed: -10 <= initial_position_m <= 10"),
-        ("colour=red", "colour", "colour"),
+        ("colour=red", "colour", "unknown field"),
         ("duration_s=10000&time_step_s=1e-6", "time_step_s", "shorten duration_s or raise time_step_s"),
         ("max_points=10000&duration_s=100&methods=euler,semi_implicit_euler,rk4,rk45,dop853,radau,exact", "max_points", "fewer methods"),
         ("mass_kg=1e-5&radius_m=1e-3&spring_constant_n_per_m=1&fluid=honey&methods=rk45&duration_s=1000", "methods", "radau"),
@@ -198,21 +203,21 @@ def test_unknown_fluid_is_404_with_valid_ids(client) -> None:
     response = client.get("/fluids/lava")
     assert response.status_code == 404
     body = strict_json(response.text)
-    assert body["valid_ids"] == list(fluid_table())
-    assert "glycerin" in body["detail"]
+    assert body["valid_ids"] == list(TABLE)
+    assert "GET /fluids" in body["detail"]
 
 
 def test_fluids_listing_and_lookup(client) -> None:
     fluids = strict_json(client.get("/fluids").text)
-    assert [f["id"] for f in fluids] == list(fluid_table())
+    assert [f["id"] for f in fluids] == list(TABLE)
     assert {"id", "name", "viscosity_pa_s", "density_kg_m3", "temperature_c", "source", "notes"} == set(fluids[0])
-    assert strict_json(client.get("/fluids/glycerin").text) == fluid_table()["glycerin"].model_dump()
+    assert strict_json(client.get("/fluids/glycerin").text) == TABLE["glycerin"].model_dump()
 
 
 def test_health_and_docs(client) -> None:
     health = strict_json(client.get("/healthz").text)
     assert health["status"] == "ok"
-    assert health["fluids"] == len(fluid_table())
+    assert health["fluids"] == len(TABLE)
     assert client.get("/docs").status_code == 200
     schema = strict_json(client.get("/openapi.json").text)
     for path, operations in schema["paths"].items():
@@ -226,11 +231,11 @@ def _has_model_example(schema: dict[str, Any], operation: dict[str, Any]) -> boo
 
 
 def test_output_is_bounded(client) -> None:
-    most = limits.MAX_OUTPUT_SAMPLES // (limits.MAX_POINTS_MAX + 1)
+    most = budget.MAX_OUTPUT_SAMPLES // (bounds.MAX_POINTS_MAX + 1)
     methods = ["euler", "semi_implicit_euler", "rk4", "rk45", "exact"][:most]
     response = client.get(
-        "/simulate", params={"max_points": limits.MAX_POINTS_MAX, "duration_s": 100, "time_step_s": 1e-3, "methods": ",".join(methods)}
+        "/simulate", params={"max_points": bounds.MAX_POINTS_MAX, "duration_s": 100, "time_step_s": 1e-3, "methods": ",".join(methods)}
     )
     assert response.status_code == 200
     assert len(response.content) < 5_000_000
-    assert len(strict_json(response.text)["t_s"]) == limits.MAX_POINTS_MAX + 1
+    assert len(strict_json(response.text)["t_s"]) == bounds.MAX_POINTS_MAX + 1

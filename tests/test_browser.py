@@ -83,8 +83,9 @@ def server() -> Iterator[str]:
     base = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryFile() as log:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(port)],
+            [sys.executable, "-m", "uvicorn", "--factory", "app.main:create_app", "--host", "127.0.0.1", "--port", str(port)],
             cwd=REPO,
+            env={**os.environ, "VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0"},
             stdout=log,
             stderr=subprocess.STDOUT,
         )

@@ -9,8 +9,12 @@ import pytest
 from scipy.integrate import trapezoid
 
 from app import solver
-from app.physics import DragLaw, Orientation, SphereOnSpring, acceleration, unsteady_stokes_terms
-from app.simulation import Numerics, UnprocessableError, simulate
+from app.model.drag import DRAG_LAWS as LAWS
+from app.model.drag import DragLaw
+from app.model.drag.unsteady_stokes import unsteady_stokes_terms
+from app.model.sphere import Orientation, SphereOnSpring
+from app.simulation.errors import RefusedError
+from app.simulation.run import Numerics, simulate
 
 WATER = (1.0e-3, 1000.0)
 GLYCERIN = (1.412, 1261.0)
@@ -22,13 +26,13 @@ def sphere(law: DragLaw, fluid: tuple[float, float] = WATER, radius: float = 0.0
 
 # --- forces at a few Reynolds numbers, checked by hand -----------------------------------
 def test_stokes_force_by_hand() -> None:
-    s = sphere(DragLaw.STOKES, radius=0.01)
+    s = sphere(LAWS["stokes"], radius=0.01)
     assert float(s.drag_force_n(1e-4)) == pytest.approx(6 * math.pi * 1e-3 * 0.01 * 1e-4, rel=1e-12)  # 1.885e-8 N
     assert float(s.drag_force_n(1e-4)) == pytest.approx(1.88496e-8, rel=1e-5)
 
 
 def test_quadratic_force_by_hand() -> None:
-    s = sphere(DragLaw.QUADRATIC, radius=0.05)
+    s = sphere(LAWS["quadratic"], radius=0.05)
     # 1/2 * 1000 * 0.47 * pi * 0.05^2 * 0.5^2 = 0.46142 N
     assert float(s.drag_force_n(0.5)) == pytest.approx(0.461426, rel=1e-5)
     assert float(s.drag_force_n(-0.5)) == pytest.approx(-0.461426, rel=1e-5)
@@ -43,7 +47,7 @@ def test_quadratic_force_by_hand() -> None:
     ],
 )
 def test_schiller_naumann_force_by_hand(reynolds: float, force_n: float) -> None:
-    s = sphere(DragLaw.SCHILLER_NAUMANN)  # d = 1 cm in water: Re = 1e4 v
+    s = sphere(LAWS["schiller_naumann"])  # d = 1 cm in water: Re = 1e4 v
     v = reynolds * 1e-3 / (1000.0 * 0.01)
     assert float(s.reynolds_number(v)) == pytest.approx(reynolds)
     assert float(s.drag_force_n(v)) == pytest.approx(force_n, rel=2e-4)
@@ -51,14 +55,14 @@ def test_schiller_naumann_force_by_hand(reynolds: float, force_n: float) -> None
 
 @pytest.mark.parametrize("reynolds", [0.5, 10.0, 500.0])
 def test_schiller_naumann_drag_coefficient_form(reynolds: float) -> None:
-    s = sphere(DragLaw.SCHILLER_NAUMANN)
+    s = sphere(LAWS["schiller_naumann"])
     v = reynolds * 1e-3 / (1000.0 * 0.01)
     cd = float(s.drag_force_n(v)) / (0.5 * 1000.0 * math.pi * 0.005**2 * v * v)
     assert cd == pytest.approx(24 / reynolds * (1 + 0.15 * reynolds**0.687), rel=1e-12)
 
 
 def test_schiller_naumann_tends_to_stokes() -> None:
-    sn, st = sphere(DragLaw.SCHILLER_NAUMANN), sphere(DragLaw.STOKES)
+    sn, st = sphere(LAWS["schiller_naumann"]), sphere(LAWS["stokes"])
     for v in (1e-6, 1e-8, 1e-10):  # Re = 1e-2 ... 1e-6
         assert float(sn.drag_force_n(v)) / float(st.drag_force_n(v)) == pytest.approx(1.0, abs=0.15 * (1e4 * v) ** 0.687 * 1.01)
     assert float(sn.drag_force_n(1e-10)) / float(st.drag_force_n(1e-10)) == pytest.approx(1.0, abs=2e-5)  # Re = 1e-6
@@ -84,8 +88,8 @@ def test_unsteady_stokes_limits() -> None:
 
 
 def test_unsteady_stokes_frequency_is_self_consistent() -> None:
-    s = sphere(DragLaw.UNSTEADY_STOKES, radius=0.05)
-    w = s.oscillation_angular_frequency_rad_per_s
+    s = sphere(LAWS["unsteady_stokes"], radius=0.05)
+    w = s.drag_state.quantities["oscillation_angular_frequency_rad_per_s"]
     assert w is not None
     assert s.damped_angular_frequency_rad_per_s == pytest.approx(w, rel=1e-12)
     added, damping = unsteady_stokes_terms(0.05, 1e-3, 1000.0, w)
@@ -94,7 +98,7 @@ def test_unsteady_stokes_frequency_is_self_consistent() -> None:
 
 
 def test_harmonic_balance_of_quadratic_drag() -> None:
-    s = sphere(DragLaw.QUADRATIC, radius=0.05)
+    s = sphere(LAWS["quadratic"], radius=0.05)
     beta = 0.5 * 1000.0 * 0.47 * math.pi * 0.05**2
     w = math.sqrt(10.0 / 0.5)
     assert s.effective_damping_kg_per_s == pytest.approx(8 / (3 * math.pi) * beta * w * 0.1, rel=1e-9)
@@ -102,7 +106,7 @@ def test_harmonic_balance_of_quadratic_drag() -> None:
 
 # --- added mass, gravity and buoyancy --------------------------------------------------------
 def test_added_mass_changes_the_natural_frequency_of_the_exact_solution() -> None:
-    s = sphere(DragLaw.STOKES, radius=0.05, added_mass=True)
+    s = sphere(LAWS["stokes"], radius=0.05, added_mass=True)
     m_eff = 0.5 + 0.5 * 1000.0 * 4 / 3 * math.pi * 0.05**3
     assert s.effective_mass_kg == pytest.approx(m_eff)
     assert s.natural_angular_frequency_rad_per_s == pytest.approx(math.sqrt(10.0 / m_eff))
@@ -117,7 +121,7 @@ def test_added_mass_changes_the_natural_frequency_of_the_exact_solution() -> Non
 
 def test_vertical_equilibrium_and_motion_about_it() -> None:
     kwargs = {"radius": 0.03, "added_mass": True}
-    horizontal = sphere(DragLaw.STOKES, GLYCERIN, **kwargs)
+    horizontal = sphere(LAWS["stokes"], GLYCERIN, **kwargs)
     x_eq = (0.5 - 1261.0 * 4 / 3 * math.pi * 0.03**3) * 9.80665 / 10.0
     vertical = SphereOnSpring(0.5, 0.03, 10.0, *GLYCERIN, 0.1 + x_eq, 0.0, orientation=Orientation.VERTICAL, added_mass=True)
     assert vertical.equilibrium_position_m == pytest.approx(x_eq, rel=1e-12)
@@ -138,14 +142,14 @@ def test_a_light_sphere_rests_above_the_unloaded_length() -> None:
 
 
 # --- reference solutions and errors -------------------------------------------------------------
-@pytest.mark.parametrize("law", [DragLaw.QUADRATIC, DragLaw.SCHILLER_NAUMANN])
+@pytest.mark.parametrize("law", [LAWS["quadratic"], LAWS["schiller_naumann"]])
 def test_nonlinear_laws_are_measured_against_a_reference(law: DragLaw) -> None:
     s = sphere(law, radius=0.05)
     out = simulate(s, Numerics(5.0, 0.001, ("rk4", "rk45", "reference"), 1e-8, 1e-11, 100))
     assert out["system"]["error_reference"] == "reference"
     assert out["results"]["reference"]["kind"] == "reference"
     assert out["results"]["rk4"]["max_abs_error_m"] < 1e-8
-    with pytest.raises(UnprocessableError, match="exact is unavailable for drag="):
+    with pytest.raises(RefusedError, match=r"exact is unavailable: drag=\w+ has no closed form"):
         simulate(s, Numerics(5.0, 0.001, ("rk4", "exact"), 1e-6, 1e-9, 100))
 
 
@@ -157,13 +161,13 @@ def test_default_water_run_says_stokes_is_wrong_here() -> None:
 
 
 # --- energy bookkeeping with every law ------------------------------------------------------------
-@pytest.mark.parametrize("law", list(DragLaw))
+@pytest.mark.parametrize("law", list(LAWS.values()))
 @pytest.mark.parametrize("fluid", [WATER, GLYCERIN])
 def test_energy_never_increases_and_drag_work_accounts_for_the_loss(law: DragLaw, fluid: tuple[float, float]) -> None:
-    s = sphere(law, fluid, radius=0.03, added_mass=law is not DragLaw.UNSTEADY_STOKES)
+    s = sphere(law, fluid, radius=0.03, added_mass=law is not LAWS["unsteady_stokes"])
     duration, h = 5.0, 1e-4
     plan = solver.plan_steps(duration, h, 50_000, 1e-9)
-    run = solver.integrate_fixed(solver.RK4, acceleration, s.acceleration_parameters, 0.1, 0.0, plan, 1e6)
+    run = solver.integrate_fixed(solver.RK4, s.dynamics, s.acceleration_parameters, 0.1, 0.0, plan, 1e6)
     energy = s.mechanical_energy_j(run.x, run.v)
     assert np.all(np.diff(energy) <= 1e-12 * energy[0])
     work = trapezoid(s.drag_force_n(run.v) * run.v, plan.sample_times)

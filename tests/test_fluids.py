@@ -8,7 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from app.fluids import FLUIDS_PATH, FluidTableError, fluid_table, load_fluid_table
+from app.model.fluids import DEFAULT_FLUIDS_PATH, FluidTableError, load_fluid_table
+
+TABLE = load_fluid_table()
 
 REQUIRED = [
     "water",
@@ -51,13 +53,13 @@ HANDBOOK_20C = {
 
 
 def test_every_required_fluid_is_there() -> None:
-    table = fluid_table()
+    table = TABLE
     assert len(table) >= 28
     missing = [fid for fid in REQUIRED if fid not in table]
     assert not missing
 
 
-@pytest.mark.parametrize("fluid", list(fluid_table().values()), ids=list(fluid_table()))
+@pytest.mark.parametrize("fluid", list(TABLE.values()), ids=list(TABLE))
 def test_entry_is_physical_and_sourced(fluid) -> None:
     assert 1e-6 < fluid.viscosity_pa_s < 1e3
     assert 0.05 < fluid.density_kg_m3 < 2e4
@@ -71,7 +73,7 @@ def test_entry_is_physical_and_sourced(fluid) -> None:
 
 @pytest.mark.parametrize("fluid_id", HANDBOOK_20C)
 def test_reference_values_within_two_percent_at_twenty_degrees(fluid_id: str) -> None:
-    fluid = fluid_table()[fluid_id]
+    fluid = TABLE[fluid_id]
     viscosity, density = HANDBOOK_20C[fluid_id]
     assert fluid.temperature_c == 20.0
     assert fluid.viscosity_pa_s == pytest.approx(viscosity, rel=0.02)
@@ -79,7 +81,7 @@ def test_reference_values_within_two_percent_at_twenty_degrees(fluid_id: str) ->
 
 
 def test_glycerin_is_not_its_25_degree_value() -> None:
-    assert fluid_table()["glycerin"].viscosity_pa_s > 1.2  # 0.93 Pa s would be the 25 C value
+    assert TABLE["glycerin"].viscosity_pa_s > 1.2  # 0.93 Pa s would be the 25 C value
 
 
 def _write(tmp_path: Path, content: object) -> Path:
@@ -89,7 +91,7 @@ def _write(tmp_path: Path, content: object) -> Path:
 
 
 def _entries() -> list[dict]:
-    return json.loads(FLUIDS_PATH.read_text())["fluids"]
+    return json.loads(DEFAULT_FLUIDS_PATH.read_text())["fluids"]
 
 
 @pytest.mark.parametrize(
@@ -110,3 +112,34 @@ def test_a_broken_table_fails_loudly(tmp_path: Path, content: object, message: s
 def test_a_missing_table_fails_loudly(tmp_path: Path) -> None:
     with pytest.raises(FluidTableError, match="not found"):
         load_fluid_table(tmp_path / "absent.json")
+
+
+def _nested(depth: int) -> str:
+    return '{"fluids": ' + "[" * depth + "]" * depth + "}"
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda path: path.mkdir(), "is a directory"),
+        (lambda path: path.write_bytes(b'{"fluids": "\xff\xfe"}'), "not UTF-8"),
+        (lambda path: path.write_text(_nested(100_000)), "nested too deeply"),
+        (
+            lambda path: path.write_text(json.dumps({"fluids": [{**_entries()[0], "viscosity_pa_s": 1e308}, *_entries()[1:]]})),
+            "viscosity_pa_s",
+        ),
+    ],
+    ids=["directory", "not-utf8", "deeply-nested", "huge-value"],
+)
+def test_an_unreadable_table_is_one_line(tmp_path: Path, make, message: str) -> None:
+    path = tmp_path / "fluids.json"
+    make(path)
+    with pytest.raises(FluidTableError, match=message) as caught:
+        load_fluid_table(path)
+    assert "\n" not in str(caught.value)
+
+
+def test_the_service_needs_its_default_and_example_fluids(tmp_path: Path) -> None:
+    without_water = [entry for entry in _entries() if entry["id"] != "water"]
+    with pytest.raises(FluidTableError, match="lacks water"):
+        load_fluid_table(_write(tmp_path, {"fluids": without_water}), required=("water", "glycerin"))

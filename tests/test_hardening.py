@@ -10,9 +10,12 @@ from typing import Any
 import httpx
 import pytest
 
-from app import limits
-from app.main import create_app, secure
-from app.settings import Settings
+from app.simulation import budget
+from app.web import bounds
+from app.web.settings import Settings, SettingsError
+from app.web.warmup import warm_kernels
+
+from conftest import build_app
 
 SECURITY_HEADERS = {
     "x-content-type-options": "nosniff",
@@ -52,12 +55,12 @@ HOSTILE_BODIES = [
     (b'{"mass_kg": Infinity}', "mass_kg"),
     (b'{"radius_m": -Infinity}', "radius_m"),
     (b'{"duration_s": 1e400}', "duration_s"),
-    (b'{"max_points": 1' + b"0" * 5000 + b"}", "body"),
+    (b'{"max_points": 1' + b"0" * 5000 + b"}", None),
     (b'{"max_points": 100000000000000000000000}', "max_points"),
-    (b"", "body"),
-    (b"{", "body"),
-    (b"[]", "body"),
-    (b'"text"', "body"),
+    (b"", None),
+    (b"{", None),
+    (b"[]", None),
+    (b'"text"', None),
     (b'{"mass_kg": "heavy"}', "mass_kg"),
     (b'{"mass_kg": [1]}', "mass_kg"),
     (b'{"mass_kg": true}', "mass_kg"),
@@ -69,18 +72,23 @@ HOSTILE_BODIES = [
     (b'{"fluid": "water", "viscosity_pa_s": 1, "density_kg_m3": 1}', "viscosity_pa_s"),
     (b'{"fluid": {"id": "water"}}', "fluid"),
     (b'{"max_points": 1.5}', "max_points"),
-    (b"\xff\xfe not utf-8", "body"),
+    (b"\xff\xfe not utf-8", None),
 ]
 
 
 @pytest.mark.parametrize(("body", "field"), HOSTILE_BODIES, ids=[repr(b[:30]) for b, _ in HOSTILE_BODIES])
-def test_hostile_bodies_get_a_clear_4xx(client, body: bytes, field: str) -> None:
+def test_hostile_bodies_get_a_clear_4xx(client, body: bytes, field: str | None) -> None:
+    """A body with a bad field names that field first in ``loc``; one that is not a JSON object is located at the body itself."""
     response = client.post("/simulate", content=body, headers={"content-type": "application/json"})
-    assert 400 <= response.status_code < 500, response.text[:300]
+    assert response.status_code == 422, response.text[:300]
     assert response.headers["content-type"].startswith("application/json")
     detail = strict(response.text)["detail"]
-    text = json.dumps(detail)
-    assert field in text
+    assert len(response.content) < 2_000
+    if field is None:
+        assert all(item["loc"][0] == "body" and all(isinstance(part, int) for part in item["loc"][1:]) for item in detail), detail
+    else:
+        assert detail[0]["loc"][:2] == ["body", field], detail
+        assert detail[0]["msg"].startswith(field) or detail[0]["type"] == "extra_forbidden", detail
 
 
 def test_hostile_queries(client) -> None:
@@ -112,45 +120,48 @@ def test_bodies_over_64_kib_are_413_with_or_without_a_length(client) -> None:
     assert "64" in strict(response.text)["detail"] or "65536" in strict(response.text)["detail"]
 
 
-# --- bounded work: the worst valid requests ---------------------------------------------------------
+# --- bounded work: the worst valid requests (each answered 200, near one of the work limits) -------------------
 WORST_CASES = [
-    {"methods": "euler,semi_implicit_euler,rk4", "duration_s": limits.MAX_FIXED_STEPS * 1e-5, "time_step_s": 1e-5, "max_points": 10},
-    {"methods": "euler,semi_implicit_euler,rk4,rk45,exact", "max_points": limits.MAX_POINTS_MAX, "duration_s": 100, "time_step_s": 1e-3},
-    {"methods": "rk45,dop853", "rtol": limits.RTOL_MIN, "atol": limits.ATOL_MIN, "duration_s": 1000, "max_points": 10},
-    {"methods": "radau,bdf,lsoda", "rtol": 1e-10, "atol": 1e-13, "duration_s": 200, "max_points": 10},
+    {"methods": "euler,semi_implicit_euler,rk4", "duration_s": budget.MAX_FIXED_STEPS * 1e-5, "time_step_s": 1e-5, "max_points": 10},
+    {"methods": "euler,semi_implicit_euler,rk4,rk45,exact", "max_points": bounds.MAX_POINTS_MAX, "duration_s": 100, "time_step_s": 1e-3},
+    {"methods": "rk45,dop853", "rtol": bounds.RTOL_MIN, "atol": bounds.ATOL_MIN, "duration_s": 1000, "max_points": 10},
+    {"methods": "radau,bdf,lsoda", "rtol": 1e-8, "atol": 1e-11, "duration_s": 10, "max_points": 10},
     {"methods": "rk4,reference", "drag": "schiller_naumann", "duration_s": 1000, "max_points": 10, "time_step_s": 1e-3},
     {
         "methods": "rk45",
-        "mass_kg": limits.MASS_MIN_KG,
-        "spring_constant_n_per_m": limits.SPRING_CONSTANT_MAX_N_PER_M,
-        "duration_s": 60,
+        "mass_kg": bounds.MASS_MIN_KG,
+        "spring_constant_n_per_m": bounds.SPRING_CONSTANT_MAX_N_PER_M,
+        "duration_s": 1.0,
         "max_points": 10,
     },
 ]
 
 
+@pytest.fixture(scope="module")
+def warm() -> None:
+    """Kernels compiled or loaded, as the service's start-up does, so that the CPU measured is the request's own."""
+    warm_kernels()
+
+
 @pytest.mark.parametrize("query", WORST_CASES, ids=[q["methods"] for q in WORST_CASES])
+@pytest.mark.usefixtures("warm")
 def test_worst_valid_requests_stay_within_a_second_and_five_megabytes(client, query: dict[str, Any]) -> None:
     started = time.process_time()
     response = client.get("/simulate", params=query)
     cpu = time.process_time() - started
-    assert response.status_code in (200, 422), response.text[:300]
+    assert response.status_code == 200, response.text[:300]
     assert len(response.content) < 5_000_000
     assert cpu < 1.5, f"{cpu:.2f} s of CPU"
-    if response.status_code == 422:  # refused before the work, naming what to change
-        assert strict(response.text)["detail"][0]["type"] == "work_limit"
 
 
 # --- headers on every status ---------------------------------------------------------------------------
 def test_security_headers_on_every_status() -> None:
-    settings = Settings(rate_limit_per_minute=60, max_running=1, max_waiting=0)
-    api = create_app(settings)
+    app = build_app(rate_limit_per_minute=60, max_running=1, max_waiting=0)
 
-    @api.get("/boom", include_in_schema=False)
+    @app.get("/boom", include_in_schema=False)
     def boom() -> None:
         raise RuntimeError("forced failure")
 
-    app = secure(api, settings)
     responses = run(
         app,
         [
@@ -174,8 +185,7 @@ def test_security_headers_on_every_status() -> None:
 
 
 def test_busy_service_answers_503_at_once_and_stays_responsive() -> None:
-    settings = Settings(rate_limit_per_minute=0, max_running=1, max_waiting=0)
-    app = secure(create_app(settings), settings)
+    app = build_app(max_running=1, max_waiting=0)
     slow = ("GET", "/simulate?methods=radau,bdf&rtol=1e-10&atol=1e-13&duration_s=50&max_points=10", {})
     responses = run(app, [slow, slow, slow, ("GET", "/healthz", {})], concurrently=True)
     codes = [r.status_code for r in responses]
@@ -188,11 +198,10 @@ def test_busy_service_answers_503_at_once_and_stays_responsive() -> None:
 
 
 def test_cors_is_off_unless_configured() -> None:
-    plain = secure(create_app(Settings(rate_limit_per_minute=0)), Settings(rate_limit_per_minute=0))
+    plain = build_app()
     response = run(plain, [("GET", "/fluids", {"headers": {"origin": "https://example.org"}})])[0]
     assert "access-control-allow-origin" not in response.headers
-    settings = Settings(rate_limit_per_minute=0, cors_origins=("https://example.org",))
-    allowed = secure(create_app(settings), settings)
+    allowed = build_app(cors_origins=("https://example.org",))
     response = run(allowed, [("GET", "/fluids", {"headers": {"origin": "https://example.org"}})])[0]
     assert response.headers["access-control-allow-origin"] == "https://example.org"
 
@@ -205,9 +214,11 @@ def test_cors_is_off_unless_configured() -> None:
         ({"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "lots"}, "whole number"),
     ],
 )
-def test_bad_settings_are_refused(env: dict[str, str], words: str) -> None:
-    with pytest.raises(ValueError, match=words):
-        Settings.from_env(env)
+def test_bad_settings_are_refused(monkeypatch, env: dict[str, str], words: str) -> None:
+    for name, value in env.items():
+        monkeypatch.setenv(name, value)
+    with pytest.raises(SettingsError, match=words):
+        Settings.load()
 
 
 @pytest.mark.filterwarnings("ignore:lsoda:UserWarning")  # LSODA says why it gives up; the response says it too
@@ -227,7 +238,7 @@ def test_an_adaptive_solver_failure_is_reported_not_a_500(client) -> None:
     response = client.post("/simulate", json=body)
     assert response.status_code == 200, response.text[:300]
     result = strict(response.text)
-    if result["results"]["lsoda"]["diverged"]:
-        assert result["results"]["lsoda"]["final"]["x_m"] is None
-        assert any(w.startswith("lsoda failed") for w in result["warnings"])
+    assert result["results"]["lsoda"]["diverged"], "LSODA no longer fails here: find another case where an integrator gives up"
+    assert result["results"]["lsoda"]["final"]["x_m"] is None
+    assert any(w.startswith("lsoda failed") for w in result["warnings"])
     assert result["results"]["radau"]["final"]["x_m"] is not None

@@ -9,7 +9,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.linalg import expm
 
-from app.physics import Regime, SphereOnSpring
+from app.model.regimes import Regime
+from app.model.sphere import SphereOnSpring
 
 MASS, RADIUS, K = 0.5, 0.05, 10.0
 

@@ -2,7 +2,7 @@
 
 Each property is a theorem about the model or the method, with its bound derived in the
 test's docstring; Hypothesis searches the parameter space for a counterexample. The
-sub-ranges are narrower than ``app.limits`` only so that each run is cheap (a few thousand
+sub-ranges are narrower than ``app.web.bounds`` only so that each run is cheap (a few thousand
 steps) and the step is resolved (a small fraction of the period and of the decay time).
 """
 
@@ -14,9 +14,13 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from app import limits, solver
-from app.physics import DragLaw, Orientation, SphereOnSpring, acceleration, free_motion
-from app.simulation import Numerics, fastest_rate_per_s, linearized, simulate
+from app import solver
+from app.model.closed_form import free_motion
+from app.model.drag import DRAG_LAWS as LAWS
+from app.model.sphere import Orientation, SphereOnSpring
+from app.simulation.budget import WHOLE_STEPS_REL_TOL, fastest_rate_per_s, linearized
+from app.simulation.run import Numerics, simulate
+from app.web import bounds as limits
 
 EPS = float(np.finfo(float).eps)
 ENERGY_GROWTH = 1e4  # what the unstable Euler runs are sized to gain on average
@@ -36,7 +40,7 @@ def between(lo: float, hi: float) -> st.SearchStrategy[float]:
     return st.floats(lo, hi, allow_subnormal=False)
 
 
-# Sub-ranges of app.limits: a bench-top sphere on a lab spring, in anything from a gas to a syrup.
+# Sub-ranges of app.web.bounds: a bench-top sphere on a lab spring, in anything from a gas to a syrup.
 MASS_KG = (1e-2, 10.0)
 RADIUS_M = (2e-3, 0.15)
 SPRING_N_PER_M = (0.1, 1e3)
@@ -74,9 +78,9 @@ def test_sub_ranges_lie_within_the_service_limits() -> None:
 
 def run(tableau: solver.ButcherTableau, system: SphereOnSpring, h: float, n_steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(t, x, v)`` of ``n_steps`` steps of ``h``, every step kept."""
-    plan = solver.plan_steps(n_steps * h, h, n_steps, limits.WHOLE_STEPS_REL_TOL)
+    plan = solver.plan_steps(n_steps * h, h, n_steps, WHOLE_STEPS_REL_TOL)
     trajectory = solver.integrate_fixed(
-        tableau, acceleration, system.acceleration_parameters, system.initial_position_m, system.initial_velocity_m_per_s, plan, BLOWUP
+        tableau, system.dynamics, system.acceleration_parameters, system.initial_position_m, system.initial_velocity_m_per_s, plan, BLOWUP
     )
     assert trajectory.diverged_at_step is None
     return plan.sample_times, trajectory.x, trajectory.v
@@ -97,7 +101,7 @@ def energy_roundoff(system: SphereOnSpring) -> float:
 
 @PROPERTY
 @given(
-    law=st.sampled_from(list(DragLaw)),
+    law=st.sampled_from(list(LAWS.values())),
     mass=masses,
     radius=radii,
     k=stiffnesses,
@@ -167,7 +171,7 @@ def rk4_error_constant(zeta: float, omega_h: float, n_steps: int) -> float:
 
 @PROPERTY
 @given(
-    law=st.sampled_from([law for law in DragLaw if law.linear]),
+    law=st.sampled_from([law for law in LAWS.values() if law.linear]),
     mass=masses,
     radius=radii,
     k=stiffnesses,
@@ -240,7 +244,7 @@ def test_regression_euler_instability_warning_and_energy_growth_exactly_when_w0_
     must grow: the run lasts long enough for ``det^N`` (the mean growth of the energy) to reach 1e4, far
     above the factor by which the energy swings within a period and far below the divergence guard.
     """
-    system = linear_system(DragLaw.STOKES, mass, radius, k, rho, zeta, x0, v0, False, Orientation.HORIZONTAL, 0.0)
+    system = linear_system(LAWS["stokes"], mass, radius, k, rho, zeta, x0, v0, False, Orientation.HORIZONTAL, 0.0)
     assume(system.amplitude_scale_m >= MIN_AMPLITUDE_M)
     w0 = system.natural_angular_frequency_rad_per_s
     zeta = system.damping_ratio
@@ -286,7 +290,7 @@ def test_semi_implicit_euler_conserves_its_modified_energy_without_damping(
     so for ``w0 h < 2`` the energy stays within ``[E_I / (1 + w0 h / 2), E_I / (1 - w0 h / 2)]`` with
     ``E_I = m_eff I / 2``: bounded for ever, however many steps.
     """
-    system = SphereOnSpring(mass, radius, k, 0.0, rho, x0, v0, DragLaw.STOKES, orientation=orientation, gravity_m_per_s2=g)
+    system = SphereOnSpring(mass, radius, k, 0.0, rho, x0, v0, LAWS["stokes"], orientation=orientation, gravity_m_per_s2=g)
     assume(system.amplitude_scale_m >= MIN_AMPLITUDE_M)
     w0 = system.natural_angular_frequency_rad_per_s
     h = w0h / w0
@@ -370,7 +374,7 @@ def test_undamped_stability_limits(s, h_over_limit) -> None:
 def test_step_plan_ends_exactly_at_the_duration_and_bounds_the_output(t_end, steps_wanted, max_points) -> None:
     """Full steps of ``h`` then one shorter step land on ``t_end``; at most ``max_points + 1`` samples, both ends kept."""
     h = t_end / steps_wanted
-    plan = solver.plan_steps(t_end, h, max_points, limits.WHOLE_STEPS_REL_TOL)
+    plan = solver.plan_steps(t_end, h, max_points, WHOLE_STEPS_REL_TOL)
     assert 0.0 <= plan.h_last < h * (1.0 + 1e-9)
     assert math.isclose(plan.n_full * h + plan.h_last, t_end, rel_tol=1e-9)
     times = plan.sample_times

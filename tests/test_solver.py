@@ -3,24 +3,26 @@
 from __future__ import annotations
 
 import math
-import typing
 from fractions import Fraction
 
-import numba as nb
 import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from app import schemas, simulation, solver
-from app.interface import ACCELERATION_SIGNATURE
+from app import solver
+from app.integrators import compiled, embedded, fixed_step
+from app.simulation import methods
+from app.web import schemas
 
 W0 = math.sqrt(20.0)  # k/m = 10 / 0.5
 
 
-@nb.njit(ACCELERATION_SIGNATURE)
-def oscillator(t, x, v, p):  # noqa: ARG001
+def damped_oscillator(t, x, v, p):  # noqa: ARG001
     """x'' = -p0 x - p1 v."""
     return -p[0] * x - p[1] * v
+
+
+oscillator = solver.Dynamics("test_oscillator", damped_oscillator)
 
 
 def exact(params: np.ndarray, x0: float, v0: float, t: float) -> np.ndarray:
@@ -79,9 +81,9 @@ def test_semi_implicit_euler_skips_its_unused_stage() -> None:
 
 
 def test_api_method_names_come_from_the_registry() -> None:
-    assert set(typing.get_args(schemas.MethodName)) == {*solver.METHODS, simulation.EXACT, simulation.REFERENCE}
-    assert (*solver.METHODS, simulation.EXACT, simulation.REFERENCE) == simulation.METHOD_NAMES
-    assert [entry["name"] for entry in simulation.method_catalog()] == list(simulation.METHOD_NAMES)
+    enum = schemas.SimulationRequest.model_json_schema()["properties"]["methods"]["items"]["enum"]
+    assert enum == [*solver.METHODS, methods.EXACT, methods.REFERENCE] == list(methods.method_names())
+    assert [entry.name for entry in methods.method_catalog()] == list(methods.method_names())
 
 
 # --- the paper's formulas, step by step ------------------------------------------------
@@ -169,7 +171,7 @@ def test_adaptive_methods_meet_their_tolerance(name: str, rtol: float) -> None:
     assert isinstance(method, solver.AdaptiveMethod)
     params = np.array([20.0, 0.2])
     t = np.linspace(0.0, 10.0, 201)
-    trajectory = solver.integrate_adaptive(method, oscillator, params, 0.1, 0.0, 10.0, t, rtol, rtol * 1e-3, 100_000)
+    trajectory = method.integrate(oscillator, params, 0.1, 0.0, 10.0, t, rtol, rtol * 1e-3, 100_000)
     truth = np.array([exact(params, 0.1, 0.0, ti) for ti in t]).T
     # global error of an error-controlled method: a modest multiple of the tolerance times the amplitude;
     # BDF's local errors add up over the fourteen periods more than the one-step methods' do
@@ -187,7 +189,7 @@ def test_implicit_methods_handle_a_stiff_overdamped_system(name: str) -> None:
     t = np.linspace(0.0, 1.0, 101)
     method = solver.METHODS[name]
     assert isinstance(method, solver.AdaptiveMethod)
-    trajectory = solver.integrate_adaptive(method, oscillator, params, 0.01, 0.0, 1.0, t, 1e-6, 1e-12, 100_000)
+    trajectory = method.integrate(oscillator, params, 0.01, 0.0, 1.0, t, 1e-6, 1e-12, 100_000)
     truth = np.array([exact(params, 0.01, 0.0, ti) for ti in t]).T
     np.testing.assert_allclose(trajectory.x, truth[0], rtol=1e-4, atol=1e-9)
     assert trajectory.rhs_evaluations < 3000  # an explicit method needs ~1e4 steps here
@@ -196,7 +198,7 @@ def test_implicit_methods_handle_a_stiff_overdamped_system(name: str) -> None:
 def test_adaptive_work_is_bounded() -> None:
     params = np.array([1.0 / 1e-5, 6 * math.pi * 10.0 * 1e-3 / 1e-5])
     with pytest.raises(solver.EvaluationLimitError):
-        solver.integrate_adaptive(solver.RK45, oscillator, params, 0.01, 0.0, 10.0, np.array([0.0, 10.0]), 1e-6, 1e-12, 5_000)
+        solver.RK45.integrate(oscillator, params, 0.01, 0.0, 10.0, np.array([0.0, 10.0]), 1e-6, 1e-12, 5_000)
 
 
 # --- energy ------------------------------------------------------------------------------------
@@ -214,7 +216,7 @@ def test_energy_never_increases_with_drag_rk4(damping: float) -> None:
 @pytest.mark.parametrize("damping", [0.05, 1.0, 12.0])
 def test_energy_never_increases_with_drag_rk45(damping: float) -> None:
     params = np.array([20.0, damping])
-    trajectory = solver.integrate_adaptive(solver.RK45, oscillator, params, 0.1, 0.0, 20.0, np.linspace(0, 20, 2001), 1e-8, 1e-11, 100_000)
+    trajectory = solver.RK45.integrate(oscillator, params, 0.1, 0.0, 20.0, np.linspace(0, 20, 2001), 1e-8, 1e-11, 100_000)
     e = energy(trajectory.x, trajectory.v)
     assert np.all(np.diff(e) <= 1e-7 * e[0])
 
@@ -257,10 +259,15 @@ def test_divergence_is_reported_with_its_step() -> None:
 
 
 @pytest.mark.parametrize(
-    "kernel",
-    [solver._fixed_step_loop, solver._fixed_step_batch, solver._linear_batch_kernel, solver.embedded_rk_loop],
-    ids=["fixed_step", "fixed_step_batch", "linear_batch", "embedded_rk"],
+    ("template", "signature"),
+    [
+        (fixed_step.fixed_step_loop, fixed_step.LOOP_SIGNATURE),
+        (fixed_step.fixed_step_batch, fixed_step.BATCH_SIGNATURE),
+        (embedded.embedded_rk_loop, embedded.LOOP_SIGNATURE),
+    ],
+    ids=["fixed_step", "fixed_step_batch", "embedded_rk"],
 )
-def test_compiled_kernels_are_cached_and_release_the_gil(kernel) -> None:
+def test_compiled_kernels_are_cached_and_release_the_gil(template, signature) -> None:
+    kernel = compiled.specialise(template, signature, oscillator)
     assert kernel.targetoptions.get("nogil") is True
     assert kernel._cache.__class__.__name__ != "NullCache"

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from app.fluids import fluid_table
+from app.model.fluids import load_fluid_table
 
 
 def strict(response) -> dict:
@@ -56,7 +56,7 @@ def test_convergence_ladder_is_bounded(client) -> None:
 
 def test_compare_fluids_covers_every_fluid_by_default(client) -> None:
     body = strict(client.post("/compare-fluids", json={}))
-    assert [row["id"] for row in body["fluids"]] == list(fluid_table())
+    assert [row["id"] for row in body["fluids"]] == list(load_fluid_table())
     for row in body["fluids"]:
         assert row["damping_ratio"] >= 0
         assert row["final_position_m"] is not None

@@ -10,6 +10,7 @@ import orjson
 from fastapi.responses import Response
 
 ORJSON_OPTIONS = orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS
+CSV_MEDIA_TYPE = "text/csv"
 
 
 class FastJSONResponse(Response):

@@ -31,6 +31,7 @@ DOCS_PATHS = ("/docs", "/redoc")
 DOCS_ASSET_HOST = "https://cdn.jsdelivr.net"  # where FastAPI's Swagger UI and ReDoc pages load their code
 DOCS_IMAGE_HOST = "https://fastapi.tiangolo.com"  # the favicon those pages show
 
+VERSION_HEADER = b"x-viscospring-version"  # every response says which release answered it
 BASE_HEADERS = (
     (b"x-content-type-options", b"nosniff"),
     (b"referrer-policy", b"no-referrer"),
@@ -55,11 +56,12 @@ def docs_csp(docs_html: str) -> str:
 
 
 class SecurityHeaders:
-    """Add the security headers (and a path-appropriate Content-Security-Policy) to every response."""
+    """Add the security headers, a path-appropriate Content-Security-Policy and the service's version to every response."""
 
-    def __init__(self, app: ASGIApp, docs_policy: str) -> None:
+    def __init__(self, app: ASGIApp, docs_policy: str, version: str) -> None:
         self.app = app
         self.docs_policy = docs_policy.encode()
+        self.headers = [*BASE_HEADERS, (VERSION_HEADER, version.encode())]
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -69,9 +71,9 @@ class SecurityHeaders:
 
         async def send_with_headers(message: Message) -> None:
             if message["type"] == "http.response.start":
-                names = {b"content-security-policy", b"server", *(name for name, _ in BASE_HEADERS)}
+                names = {b"content-security-policy", b"server", *(name for name, _ in self.headers)}
                 headers = [(k, v) for k, v in message.get("headers", []) if k.lower() not in names]
-                message = {**message, "headers": [*headers, *BASE_HEADERS, (b"content-security-policy", policy)]}
+                message = {**message, "headers": [*headers, *self.headers, (b"content-security-policy", policy)]}
             await send(message)
 
         await self.app(scope, receive, send_with_headers)

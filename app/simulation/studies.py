@@ -14,9 +14,22 @@ from typing import Any
 
 import numpy as np
 
-from app import limits, solver
-from app.physics import SPEED_SEARCH_DECADES, SPEED_SEARCH_SAMPLES, SphereOnSpring, acceleration, free_motion
-from app.simulation import AdaptiveBudget, Numerics, UnprocessableError, check_stiffness, linearized, reference_solution
+from app import solver
+from app.model.closed_form import free_motion, peak_speeds
+from app.model.sphere import SphereOnSpring
+from app.simulation.budget import (
+    AMPLITUDE_FLOOR_M,
+    MAX_FIXED_STEPS,
+    WHOLE_STEPS_REL_TOL,
+    AdaptiveBudget,
+    check_stiffness,
+    divergence_bound,
+    fastest_rate_per_s,
+    linearized,
+)
+from app.simulation.errors import RefusedError
+from app.simulation.methods import EXACT, REFERENCE
+from app.simulation.run import reference_solution
 
 LADDER_RUNGS = 10  # rungs of the default ladder: 2^9 between coarsest and finest reaches Euler's asymptotic range
 LADDER_SAMPLES = 64  # error is the largest |x - x_true| over this many equally spaced times
@@ -30,6 +43,7 @@ BATCH_STEPS_PER_PERIOD = 400  # rk4 at 400 steps a period is accurate to ~1e-9 o
 BATCH_STABILITY_FRACTION = 0.5  # half rk4's real stability limit of 2.785
 RK4_REAL_STABILITY_LIMIT = 2.785  # |h lambda| on the negative real axis
 MAX_BATCH_STEPS_PER_CASE = 200_000  # a fluid needing more is too stiff for the fixed-step comparison
+RATE_FLOOR_PER_S = 1e-300  # an undamped, unsprung case has no decay rate; this keeps its step finite
 
 
 def default_time_steps(system: SphereOnSpring, duration_s: float) -> list[float]:
@@ -64,32 +78,31 @@ def convergence(
     steps = time_steps or default_time_steps(system, duration_s)
     tols = tolerances or list(DEFAULT_TOLERANCES)
     fixed = [solver.METHODS[m] for m in methods if isinstance(solver.METHODS[m], solver.ButcherTableau)]
-    total_steps = sum(solver.plan_steps(duration_s, h, 1, limits.WHOLE_STEPS_REL_TOL).n_steps for h in steps) * len(fixed)
-    if total_steps > limits.MAX_FIXED_STEPS:
-        raise UnprocessableError(
+    total_steps = sum(solver.plan_steps(duration_s, h, 1, WHOLE_STEPS_REL_TOL).n_steps for h in steps) * len(fixed)
+    if total_steps > MAX_FIXED_STEPS:
+        raise RefusedError(
             "time_steps_s" if time_steps else "duration_s",
-            f"the ladder needs {total_steps:.2g} fixed steps in all; the limit is {limits.MAX_FIXED_STEPS:.0e}: "
+            f"the ladder needs {total_steps:.2g} fixed steps in all; the limit is {MAX_FIXED_STEPS:.0e}: "
             + ("use larger or fewer steps" if time_steps else "shorten duration_s"),
         )
-    amplitude = max(system.amplitude_scale_m, limits.ATOL_MIN)
-    budget = AdaptiveBudget(limits.MAX_ADAPTIVE_RHS_EVALUATIONS)
-    probe = Numerics(duration_s, steps[0], tuple(methods), tols[0], tols[0], limits.MAX_POINTS_MIN)
-    plans = [solver.plan_steps(duration_s, h, LADDER_SAMPLES, limits.WHOLE_STEPS_REL_TOL) for h in steps]
+    amplitude = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M)
+    budget = AdaptiveBudget()
+    plans = [solver.plan_steps(duration_s, h, LADDER_SAMPLES, WHOLE_STEPS_REL_TOL) for h in steps]
     adaptive_times = np.linspace(0.0, duration_s, LADDER_SAMPLES + 1)
     all_times = np.unique(np.concatenate([adaptive_times, *(plan.sample_times for plan in plans)]))
     if system.has_exact_solution:
-        label = "exact"
+        label = EXACT
         truth_x = system.exact(all_times)[0]
     else:
-        label = "reference"
-        reference, _ = reference_solution(system, probe, all_times, budget)
+        label = REFERENCE
+        reference, _ = reference_solution(system, duration_s, all_times, budget)
         truth_x = reference.x
 
     def truth(t: np.ndarray) -> np.ndarray:
         return truth_x[np.searchsorted(all_times, t)]
 
     s, d = linearized(system, amplitude * system.natural_angular_frequency_rad_per_s)
-    blowup = limits.DIVERGENCE_FACTOR * (amplitude + abs(system.equilibrium_position_m))
+    blowup = divergence_bound(system)
     params = system.acceleration_parameters
     x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
     results: dict[str, Any] = {}
@@ -99,7 +112,7 @@ def convergence(
         if isinstance(method, solver.ButcherTableau):
             for h, plan in zip(steps, plans, strict=True):
                 started = time.perf_counter()
-                trajectory = solver.integrate_fixed(method, acceleration, params, x0, v0, plan, blowup)
+                trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v0, plan, blowup)
                 elapsed = time.perf_counter() - started
                 rungs.append(_rung(trajectory, truth(plan.sample_times), elapsed) | {"time_step_s": h, "rtol": None})
             order = fitted_order(steps, [r["max_abs_error_m"] for r in rungs], amplitude)
@@ -110,7 +123,7 @@ def convergence(
             exact_samples = truth(sample_times)
             for tol in tols:
                 started = time.perf_counter()
-                trajectory = budget.run(method, system, probe, sample_times, tol, tol * ADAPTIVE_ATOL_PER_RTOL * amplitude, name)
+                trajectory = budget.run(method, system, duration_s, sample_times, tol, tol * ADAPTIVE_ATOL_PER_RTOL * amplitude, name)
                 elapsed = time.perf_counter() - started
                 rungs.append(_rung(trajectory, exact_samples, elapsed) | {"time_step_s": None, "rtol": tol})
             results[name] = {"kind": "adaptive", "order": method.order, "fitted_order": None, "rungs": rungs}
@@ -129,27 +142,11 @@ def _rung(trajectory: solver.Trajectory, truth_x: np.ndarray, elapsed_s: float) 
     }
 
 
-def _peak_speeds_linear(systems: list[SphereOnSpring], duration_s: float) -> np.ndarray:
-    """Peak |v| of every (linear-drag) system at once: a shared scaled grid, then a parabola through the best sample."""
-    windows = np.array([duration_s if not (wd := s.damped_angular_frequency_rad_per_s) else min(duration_s, math.pi / wd) for s in systems])
-    unit = np.union1d(np.linspace(0.0, 1.0, SPEED_SEARCH_SAMPLES), np.geomspace(10.0**-SPEED_SEARCH_DECADES, 1.0, SPEED_SEARCH_SAMPLES))
-    t = windows[:, None] * unit[None, :]
-    _, v = free_motion(t, *_linear_columns(systems))
-    speed = np.abs(v)
-    i = np.clip(np.argmax(speed, axis=1), 1, unit.size - 2)
-    rows = np.arange(len(systems))
-    y0, y1, y2 = speed[rows, i - 1], speed[rows, i], speed[rows, i + 1]
-    curvature = y0 - 2.0 * y1 + y2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        vertex = np.where(curvature < 0.0, y1 - 0.125 * (y2 - y0) ** 2 / curvature, y1)
-    return np.maximum(np.max(speed, axis=1), np.where(np.isfinite(vertex), vertex, 0.0))
-
-
 def _linear_columns(systems: list[SphereOnSpring]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    x0 = np.array([s.initial_position_m - s.equilibrium_position_m for s in systems])[:, None]
-    v0 = np.array([s.initial_velocity_m_per_s for s in systems])[:, None]
-    gamma = np.array([s.decay_rate_per_s for s in systems])[:, None]
-    w0 = np.array([s.natural_angular_frequency_rad_per_s for s in systems])[:, None]
+    x0 = np.array([s.initial_position_m - s.equilibrium_position_m for s in systems])
+    v0 = np.array([s.initial_velocity_m_per_s for s in systems])
+    gamma = np.array([s.decay_rate_per_s for s in systems])
+    w0 = np.array([s.natural_angular_frequency_rad_per_s for s in systems])
     return x0, v0, gamma, w0
 
 
@@ -164,28 +161,28 @@ def compare_fluids(
     systems = [dataclasses.replace(template, viscosity_pa_s=eta, fluid_density_kg_m3=rho) for _, eta, rho in fluids]
     warnings: list[str] = []
     if template.has_exact_solution:
-        peak = _peak_speeds_linear(systems, duration_s)
-        x_end, v_end = free_motion(np.full((len(systems), 1), duration_s), *_linear_columns(systems))
-        final_x = x_end[:, 0] + np.array([s.equilibrium_position_m for s in systems])
-        final_v = v_end[:, 0]
+        columns = _linear_columns(systems)
+        peak = peak_speeds(duration_s, *columns)
+        x_end, final_v = free_motion(np.full(len(systems), duration_s), *columns)
+        final_x = x_end + np.array([s.equilibrium_position_m for s in systems])
     else:
         steps = []
         for system in systems:
             s, d = linearized(system, system.amplitude_scale_m * system.natural_angular_frequency_rad_per_s)
             period = 2.0 * math.pi / system.natural_angular_frequency_rad_per_s
-            fastest = max(0.5 * d + math.sqrt(max(0.25 * d * d - s, 0.0)), 1e-300)
+            fastest = max(fastest_rate_per_s(s, d), RATE_FLOOR_PER_S)
             steps.append(min(period / BATCH_STEPS_PER_PERIOD, BATCH_STABILITY_FRACTION * RK4_REAL_STABILITY_LIMIT / fastest, duration_s))
         h = np.array(steps)
         needed = np.ceil(duration_s / h)
         too_stiff = needed > MAX_BATCH_STEPS_PER_CASE
         h = np.where(too_stiff, duration_s, h)
-        if needed[~too_stiff].sum() > limits.MAX_FIXED_STEPS:
-            raise UnprocessableError("duration_s", f"the comparison needs {needed.sum():.2g} steps in all; shorten duration_s")
+        if needed[~too_stiff].sum() > MAX_FIXED_STEPS:
+            raise RefusedError("duration_s", f"the comparison needs {needed.sum():.2g} steps in all; shorten duration_s")
         params = np.array([s.acceleration_parameters for s in systems])
         x0 = np.array([s.initial_position_m for s in systems])
         v0 = np.array([s.initial_velocity_m_per_s for s in systems])
-        blowup = limits.DIVERGENCE_FACTOR * max(max(s.amplitude_scale_m + abs(s.equilibrium_position_m) for s in systems), limits.ATOL_MIN)
-        batch = solver.integrate_fixed_batch(solver.RK4, acceleration, params, x0, v0, duration_s, h, blowup)
+        blowup = max(divergence_bound(s) for s in systems)
+        batch = solver.integrate_fixed_batch(solver.RK4, template.dynamics, params, x0, v0, duration_s, h, blowup)
         final_x = np.where(too_stiff, np.nan, batch.x)
         final_v = np.where(too_stiff, np.nan, batch.v)
         peak = np.where(too_stiff, np.nan, batch.peak_speed)
@@ -209,7 +206,7 @@ def compare_fluids(
                 "decay_time_s": system.decay_time_s,
                 "peak_speed_m_per_s": float(vp) if np.isfinite(vp) else None,
                 "max_reynolds_number": reynolds,
-                "valid_drag_law": None if valid is None else valid.value,
+                "valid_drag_law": None if valid is None else valid.name,
                 "final_position_m": float(xf) if np.isfinite(xf) else None,
                 "final_velocity_m_per_s": float(vf) if np.isfinite(vf) else None,
             }

@@ -19,12 +19,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 
-import numba as nb
 import numpy as np
 from numba import types
-from scipy.integrate._ivp import dop853_coefficients
 
-from app.interface import ACCELERATION_TYPE
+from app.integrators import dop853_coefficients
+from app.integrators.base import EvaluationLimitError, Trajectory
+from app.integrators.compiled import ACCELERATION, Dynamics, specialise
 
 SAFETY = 0.9  # SciPy's safety factor on the optimal step
 MIN_FACTOR = 0.2  # SciPy's smallest allowed decrease of a step
@@ -79,16 +79,6 @@ class EmbeddedTableau:
         """Stages per attempted step (not counting the evaluation at the new point)."""
         return len(self.c)
 
-    @property
-    def evaluations_per_attempt(self) -> int:
-        """Right-hand-side evaluations one attempted step costs (FSAL: the first stage is reused)."""
-        return self.n_stages
-
-    @property
-    def evaluations_per_dense_step(self) -> int:
-        """Extra evaluations of the dense output of one step."""
-        return len(self.c_extra)
-
     @cached_property
     def arrays(self) -> tuple[np.ndarray, ...]:
         """Contiguous arrays for the compiled loop."""
@@ -140,7 +130,7 @@ DORMAND_PRINCE_54 = EmbeddedTableau(
 
 _N = dop853_coefficients.N_STAGES
 DORMAND_PRINCE_853 = EmbeddedTableau(
-    # Hairer's DOP853 coefficients, as distributed with SciPy (dop853_coefficients).
+    # Hairer's DOP853 coefficients (app/integrators/dop853_coefficients.py).
     name="dop853",
     order=8,
     error_estimator_order=7,
@@ -156,42 +146,32 @@ DORMAND_PRINCE_853 = EmbeddedTableau(
 )
 
 
-@nb.njit(inline="always")
-def _rhs(accel, t, x, v, params, k, row):  # noqa: ANN202
-    k[row, 0] = v
-    k[row, 1] = accel(t, x, v, params)
-
-
-@nb.njit(
-    types.Tuple((types.float64, types.float64, types.int64, types.int64, types.int64, types.int64))(
-        ACCELERATION_TYPE,
-        types.float64[::1],
-        types.float64,
-        types.float64,
-        types.float64,
-        types.float64[::1],
-        types.float64,
-        types.float64,
-        types.float64,
-        types.int64,
-        types.int64,
-        types.int64,
-        types.float64[::1],
-        types.float64[:, ::1],
-        types.float64[::1],
-        types.float64[::1],
-        types.float64[::1],
-        types.float64[:, ::1],
-        types.float64[:, ::1],
-        types.float64[::1],
-        types.float64[::1],
-        types.float64[::1],
-    ),
-    cache=True,
-    nogil=True,
+LOOP_SIGNATURE = types.Tuple((types.float64, types.float64, types.int64, types.int64, types.int64, types.int64))(
+    types.float64[::1],
+    types.float64,
+    types.float64,
+    types.float64,
+    types.float64[::1],
+    types.float64,
+    types.float64,
+    types.float64,
+    types.int64,
+    types.int64,
+    types.int64,
+    types.float64[::1],
+    types.float64[:, ::1],
+    types.float64[::1],
+    types.float64[::1],
+    types.float64[::1],
+    types.float64[:, ::1],
+    types.float64[:, ::1],
+    types.float64[::1],
+    types.float64[::1],
+    types.float64[::1],
 )
+
+
 def embedded_rk_loop(  # noqa: ANN201
-    accel,
     params,
     x0,
     v0,
@@ -214,7 +194,10 @@ def embedded_rk_loop(  # noqa: ANN201
     out_x,
     out_v,
 ):
-    """SciPy's adaptive RK loop for ``y = [x, v]``. Returns ``(x, v, accepted, rejected, evaluations, status)``."""
+    """SciPy's adaptive RK loop for ``y = [x, v]`` (a template: see :func:`integrate_embedded`).
+
+    Returns ``(x, v, accepted, rejected, evaluations, status)``.
+    """
     n_stages = c.size
     n_extra = c_extra.size
     k = np.zeros((n_stages + 1 + n_extra, 2))
@@ -225,7 +208,8 @@ def embedded_rk_loop(  # noqa: ANN201
     t = 0.0
     exponent = -1.0 / (error_estimator_order + 1)
     # f(t0, y0) and the initial step (common.select_initial_step)
-    _rhs(accel, t, y[0], y[1], params, k, 0)
+    k[0, 0] = y[1]
+    k[0, 1] = ACCELERATION(t, y[0], y[1], params)
     f[0], f[1] = k[0, 0], k[0, 1]
     evaluations = 1
     d0 = 0.0
@@ -238,7 +222,8 @@ def embedded_rk_loop(  # noqa: ANN201
     d1 = np.sqrt(d1) / np.sqrt(2.0)
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
     h0 = min(h0, t_bound)
-    _rhs(accel, h0, y[0] + h0 * f[0], y[1] + h0 * f[1], params, k, 1)
+    k[1, 0] = y[1] + h0 * f[1]
+    k[1, 1] = ACCELERATION(h0, y[0] + h0 * f[0], y[1] + h0 * f[1], params)
     evaluations += 1
     d2 = 0.0
     for i in range(2):
@@ -273,13 +258,15 @@ def embedded_rk_loop(  # noqa: ANN201
                 for j in range(s):
                     dy0 += k[j, 0] * a[s, j]
                     dy1 += k[j, 1] * a[s, j]
-                _rhs(accel, t + c[s] * h, y[0] + dy0 * h, y[1] + dy1 * h, params, k, s)
+                k[s, 0] = y[1] + dy1 * h
+                k[s, 1] = ACCELERATION(t + c[s] * h, y[0] + dy0 * h, y[1] + dy1 * h, params)
             for i in range(2):
                 acc = 0.0
                 for j in range(n_stages):
                     acc += k[j, i] * b[j]
                 y_new[i] = y[i] + h * acc
-            _rhs(accel, t + h, y_new[0], y_new[1], params, k, n_stages)
+            k[n_stages, 0] = y_new[1]
+            k[n_stages, 1] = ACCELERATION(t + h, y_new[0], y_new[1], params)
             evaluations += n_stages
             if not (np.isfinite(y_new[0]) and np.isfinite(y_new[1])):
                 return y[0], y[1], accepted, rejected, evaluations, STATUS_NOT_FINITE
@@ -321,7 +308,8 @@ def embedded_rk_loop(  # noqa: ANN201
                     for j in range(n_stages + 1 + s):
                         dy0 += k[j, 0] * a_extra[s, j]
                         dy1 += k[j, 1] * a_extra[s, j]
-                    _rhs(accel, t + c_extra[s] * h, y[0] + dy0 * h, y[1] + dy1 * h, params, k, n_stages + 1 + s)
+                    k[n_stages + 1 + s, 0] = y[1] + dy1 * h
+                    k[n_stages + 1 + s, 1] = ACCELERATION(t + c_extra[s] * h, y[0] + dy0 * h, y[1] + dy1 * h, params)
                 evaluations += n_extra
             while i_eval < n_eval and t_eval[i_eval] <= t_new:
                 xs = (t_eval[i_eval] - t) / h
@@ -361,3 +349,62 @@ def embedded_rk_loop(  # noqa: ANN201
         y[0], y[1] = y_new[0], y_new[1]
         f[0], f[1] = k[n_stages, 0], k[n_stages, 1]
     return y[0], y[1], accepted, rejected, evaluations, STATUS_DONE
+
+
+def integrate_embedded(
+    name: str,
+    tableau: EmbeddedTableau,
+    dynamics: Dynamics,
+    params: np.ndarray,
+    x0: float,
+    v0: float,
+    t_end: float,
+    t_eval: np.ndarray,
+    rtol: float,
+    atol: float | np.ndarray,
+    max_rhs_evaluations: int,
+) -> Trajectory:
+    """Integrate to ``t_end`` with the compiled pair; ``t_eval`` sampled through its dense output.
+
+    Raises :class:`EvaluationLimitError` once ``max_rhs_evaluations`` would be passed.
+    """
+    atol_x, atol_v = np.broadcast_to(np.asarray(atol, dtype=np.float64), (2,))
+    t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
+    out_x = np.full(t_eval.size, np.nan)
+    out_v = np.full(t_eval.size, np.nan)
+    kernel = specialise(embedded_rk_loop, LOOP_SIGNATURE, dynamics)
+    x, v, accepted, rejected, evaluations, status = kernel(
+        np.ascontiguousarray(params, dtype=np.float64),
+        x0,
+        v0,
+        t_end,
+        t_eval,
+        rtol,
+        float(atol_x),
+        float(atol_v),
+        tableau.error_estimator_order,
+        tableau.dense_kind,
+        max_rhs_evaluations,
+        *tableau.arrays,
+        out_x,
+        out_v,
+    )
+    if status == STATUS_EVALUATION_LIMIT:
+        raise EvaluationLimitError(name, max_rhs_evaluations)
+    trajectory = Trajectory(
+        method=name,
+        x=out_x,
+        v=out_v,
+        final_t=t_end,
+        final_x=x,
+        final_v=v,
+        steps=accepted,
+        rhs_evaluations=evaluations,
+        rejected_steps=rejected,
+    )
+    if status != STATUS_DONE:
+        trajectory.final_x = trajectory.final_v = None
+        trajectory.diverged_at_step = accepted + 1
+    elif t_eval.size and t_eval[-1] == t_end:
+        trajectory.x[-1], trajectory.v[-1] = x, v
+    return trajectory

@@ -1,17 +1,22 @@
-"""The fluid table: ``fluids.json`` beside this module, loaded and validated once."""
+"""The fluid table: Newtonian fluids at one temperature each, with their sources (``app/fluids.json``).
+
+Loaded and validated by :func:`load_fluid_table` when the service is built, never at import.
+"""
 
 from __future__ import annotations
 
 import json
-import os
-from functools import cache
+from collections.abc import Iterable
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-FLUIDS_PATH_ENV = "VISCOSPRING_FLUIDS_FILE"  # another table, e.g. a lab's own measurements, in the same format
-FLUIDS_PATH = Path(os.environ.get(FLUIDS_PATH_ENV) or Path(__file__).with_name("fluids.json"))
+DEFAULT_FLUIDS_PATH = Path(__file__).resolve().parents[1] / "fluids.json"
 MIN_FLUIDS = 28  # the paper's table had about 28 fluids; fewer means the file is damaged
+FLUID_VISCOSITY_MAX_PA_S = 1e6  # soft bitumen; beyond this a "fluid" does not flow on a spring's time scale
+FLUID_DENSITY_MAX_KG_M3 = 25_000.0  # above osmium (22 590 kg/m3), the densest element
+TEMPERATURE_MAX_C = 5000.0  # far above any liquid's boiling point at one atmosphere
+MAX_TABLE_BYTES = 4 * 1024 * 1024  # the table is about 20 KB; a file this large is not one
 
 
 class Fluid(BaseModel):
@@ -38,9 +43,9 @@ class Fluid(BaseModel):
 
     id: str = Field(pattern=r"^[a-z0-9_]+$", description="Slug used in requests, e.g. `glycerin`.")
     name: str = Field(min_length=1)
-    viscosity_pa_s: float = Field(gt=0.0, description="Dynamic viscosity at `temperature_c` [Pa s].")
-    density_kg_m3: float = Field(gt=0.0, description="Density at `temperature_c` (gases at 1 atm) [kg/m^3].")
-    temperature_c: float = Field(ge=-273.15, description="Temperature both values belong to [deg C].")
+    viscosity_pa_s: float = Field(gt=0.0, le=FLUID_VISCOSITY_MAX_PA_S, description="Dynamic viscosity at `temperature_c` [Pa s].")
+    density_kg_m3: float = Field(gt=0.0, le=FLUID_DENSITY_MAX_KG_M3, description="Density at `temperature_c` (gases at 1 atm) [kg/m^3].")
+    temperature_c: float = Field(ge=-273.15, le=TEMPERATURE_MAX_C, description="Temperature both values belong to [deg C].")
     source: str = Field(min_length=10, description="Citable reference for the values.")
     notes: str = Field(description="Caveats: non-Newtonian, temperature dependence, grade.")
 
@@ -67,22 +72,34 @@ class FluidTableError(RuntimeError):
     """``fluids.json`` is missing or invalid; the message is one line saying what and where."""
 
 
-def load_fluid_table(path: Path = FLUIDS_PATH) -> dict[str, Fluid]:
-    """Read and validate the table; fluids keyed by id in file order."""
+def load_fluid_table(path: Path = DEFAULT_FLUIDS_PATH, required: Iterable[str] = ()) -> dict[str, Fluid]:
+    """Read and validate the table; fluids keyed by id in file order. Every id in ``required`` must be there.
+
+    Any problem raises :class:`FluidTableError` with one line saying what and where.
+    """
     try:
-        table = FluidTable.model_validate(json.loads(path.read_text(encoding="utf-8")))
+        if path.stat().st_size > MAX_TABLE_BYTES:
+            raise FluidTableError(f"fluid table {path} is over {MAX_TABLE_BYTES} bytes")
+        text = path.read_text(encoding="utf-8")
+        table = FluidTable.model_validate(json.loads(text))
     except FileNotFoundError as exc:
         raise FluidTableError(f"fluid table not found: {path}") from exc
+    except IsADirectoryError as exc:
+        raise FluidTableError(f"fluid table {path} is a directory, not a file") from exc
+    except OSError as exc:
+        raise FluidTableError(f"fluid table {path} cannot be read: {exc.strerror or exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise FluidTableError(f"fluid table {path} is not UTF-8 text (byte {exc.start})") from exc
+    except RecursionError as exc:
+        raise FluidTableError(f"fluid table {path} is nested too deeply to be a fluid table") from exc
     except json.JSONDecodeError as exc:
         raise FluidTableError(f"fluid table {path} is not valid JSON: {exc}") from exc
     except ValidationError as exc:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first["loc"])
         raise FluidTableError(f"fluid table {path} is invalid at {where}: {first['msg']} ({exc.error_count()} errors)") from exc
-    return {fluid.id: fluid for fluid in table.fluids}
-
-
-@cache
-def fluid_table() -> dict[str, Fluid]:
-    """The validated table, read once per process."""
-    return load_fluid_table()
+    fluids = {fluid.id: fluid for fluid in table.fluids}
+    missing = [fid for fid in required if fid not in fluids]
+    if missing:
+        raise FluidTableError(f"fluid table {path} lacks {', '.join(missing)}, which the service needs")
+    return fluids

@@ -1,0 +1,102 @@
+"""How a problem reaches the integrators, and how their loops are compiled for it.
+
+A second-order system ``x'' = a(t, x, v; p)`` (state ``y = [x, v]``: metres, metres per second,
+seconds for ``t``) enters as :class:`Dynamics`: a key and a plain Python function
+``a(t_s, x_m, v_m_per_s, params) -> a_m_per_s2`` that numba can compile, with a ``float64``
+parameter array whose layout only the problem knows.
+
+Every integrator loop is written once, as a *template* that calls the module-level name
+``ACCELERATION``. :func:`specialise` compiles a copy of the template in which that name is the
+problem's own compiled acceleration, so numba sees a direct call and inlines it (a first-class
+function pointer cannot be inlined: measured 30 ns against 23 ns a classic RK4 step here). Numba's
+on-disk cache files a kernel under its qualified name; each copy is named after the template, the
+problem's key and a digest of the acceleration's bytecode, so two problems never share a cache
+entry (the cache would otherwise hand the second problem the first one's code) and an edited
+acceleration is compiled afresh. Nothing is compiled at import: the first call compiles, or loads
+from the cache.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import marshal
+import threading
+import types as pytypes
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+import numba as nb
+import numpy as np
+from numba import types
+
+ACCELERATION_SIGNATURE = types.float64(types.float64, types.float64, types.float64, types.float64[::1])
+"""``a(t_s, x_m, v_m_per_s, params) -> a_m_per_s2``: the only way a problem enters."""
+
+DIGEST_CHARS = 12  # 48 bits of SHA-256: no two accelerations of one installation collide
+
+AccelerationFunction = Callable[[float, float, float, np.ndarray], float]
+Kernel = Any
+"""A numba dispatcher: called like the Python function it compiles; numba gives it no static type."""
+
+
+@dataclass(frozen=True, eq=False)
+class Dynamics:
+    """``x'' = a(t, x, v; p)`` as the integrators see it: a name for its compiled kernels and the acceleration.
+
+    ``key`` must be unique among problems and a valid Python identifier part (it names cache files).
+    """
+
+    key: str
+    acceleration: AccelerationFunction
+
+    def __post_init__(self) -> None:
+        if not self.key.isidentifier():
+            raise ValueError(f"Dynamics key {self.key!r} must be an identifier: it names compiled kernels")
+
+    @cached_property
+    def digest(self) -> str:
+        """A digest of the acceleration's bytecode and constants: a changed function gets new kernels."""
+        return hashlib.sha256(marshal.dumps(self.acceleration.__code__)).hexdigest()[:DIGEST_CHARS]
+
+    @cached_property
+    def compiled(self) -> Kernel:
+        """The acceleration compiled for :data:`ACCELERATION_SIGNATURE` (or loaded from numba's cache)."""
+        return nb.njit(ACCELERATION_SIGNATURE, cache=True, nogil=True)(self.acceleration)
+
+
+def _unbound_acceleration(t: float, x: float, v: float, params: np.ndarray) -> float:
+    raise NotImplementedError("a template runs only in a copy made by specialise()")
+
+
+ACCELERATION: AccelerationFunction = _unbound_acceleration
+"""The name every template calls; :func:`specialise` binds it to a problem's acceleration."""
+
+_kernels: dict[tuple[str, str, str], Kernel] = {}
+_lock = threading.Lock()
+
+
+def specialise(template: Callable[..., Any], signature: Any, dynamics: Dynamics) -> Kernel:
+    """``template`` compiled for ``signature`` with ``ACCELERATION`` bound to ``dynamics``; built once per process."""
+    key = (template.__qualname__, dynamics.key, dynamics.digest)
+    kernel = _kernels.get(key)
+    if kernel is not None:
+        return kernel
+    with _lock:  # two request threads must not compile the same kernel twice
+        kernel = _kernels.get(key)
+        if kernel is None:
+            name = f"{template.__name__}__{dynamics.key}__{dynamics.digest}"
+            namespace = dict(template.__globals__)
+            namespace["ACCELERATION"] = dynamics.compiled
+            copy = pytypes.FunctionType(template.__code__, namespace, name, template.__defaults__, template.__closure__)
+            copy.__qualname__ = name
+            copy.__doc__ = template.__doc__
+            kernel = nb.njit(signature, cache=True, nogil=True)(copy)  # on-disk cache, GIL released
+            _kernels[key] = kernel
+    return kernel
+
+
+def compiled_kernels() -> list[str]:
+    """Names of the kernels built so far in this process (for the warm-up's report)."""
+    return [f"{template}[{key}]" for template, key, _ in _kernels]

@@ -1,0 +1,258 @@
+"""Fixed-step integration of ``x'' = a(t, x, v)`` with any :class:`~app.integrators.tableau.ButcherTableau`.
+
+Two compiled loops, each a template specialised per problem (:func:`app.integrators.compiled.specialise`):
+one run sampled on an output grid inside the loop, and a batch of independent cases (one row of
+parameters each) that keeps only their final states and peak speeds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numba import types
+
+from app.integrators.base import Trajectory
+from app.integrators.compiled import ACCELERATION, Dynamics, specialise
+from app.integrators.tableau import ButcherTableau
+
+BATCH_LAST_STEP_REL_TOL = 1e-12  # a final partial step shorter than this fraction of h is rounding, not a step
+
+
+@dataclass(frozen=True)
+class StepPlan:
+    """A fixed-step schedule over ``[0, t_end]``: ``n_full`` steps of ``h``, then one of ``h_last`` if it is > 0.
+
+    The output keeps every ``stride``-th step and always the last one.
+    """
+
+    t_end: float
+    h: float
+    n_full: int
+    h_last: float
+    stride: int
+
+    @property
+    def n_steps(self) -> int:
+        """Steps taken in all."""
+        return self.n_full + (1 if self.h_last > 0.0 else 0)
+
+    @property
+    def n_samples(self) -> int:
+        """Samples kept, 0 and ``t_end`` included."""
+        return self.n_steps // self.stride + (1 if self.n_steps % self.stride == 0 else 2)
+
+    @cached_property
+    def sample_times(self) -> np.ndarray:
+        """Times of the kept samples [s]; the last is exactly ``t_end``."""
+        steps = np.arange(self.n_samples - 1, dtype=np.float64) * self.stride
+        return np.append(steps * self.h, self.t_end)
+
+
+def count_steps(t_end: float, h: float, whole_rel_tol: float) -> tuple[int, float]:
+    """``(n_full, h_last)``: full steps of ``h`` and a final shorter step (0 when ``t_end/h`` is whole)."""
+    ratio = t_end / h
+    nearest = round(ratio)
+    if nearest >= 1 and abs(ratio - nearest) <= whole_rel_tol * ratio:
+        return nearest, 0.0
+    n_full = math.floor(ratio)
+    return n_full, t_end - n_full * h
+
+
+def plan_steps(t_end: float, h: float, max_points: int, whole_rel_tol: float) -> StepPlan:
+    """Schedule fixed steps of ``h`` ending exactly at ``t_end``, keeping at most ``max_points + 1`` samples."""
+    n_full, h_last = count_steps(t_end, h, whole_rel_tol)
+    n_steps = n_full + (1 if h_last > 0.0 else 0)
+    stride = max(1, -(-n_steps // max_points))
+    return StepPlan(t_end=t_end, h=h, n_full=n_full, h_last=h_last, stride=stride)
+
+
+_TABLEAU_TYPES = (types.float64[:, ::1], types.float64[::1], types.float64[::1], types.float64[::1], types.boolean[::1])
+
+LOOP_SIGNATURE = types.Tuple((types.float64, types.float64, types.int64))(
+    types.float64[::1],
+    types.float64,
+    types.float64,
+    types.float64,
+    types.int64,
+    types.float64,
+    types.int64,
+    types.float64,
+    *_TABLEAU_TYPES,
+    types.float64[::1],
+    types.float64[::1],
+)
+
+
+def fixed_step_loop(params, x0, v0, h, n_full, h_last, stride, blowup, a, b, b_pos, c, evaluated, out_x, out_v):  # noqa: ANN201
+    """Run the tableau; keep every ``stride``-th state in ``out_x``/``out_v``. Returns ``(x, v, diverged_at_step or 0)``."""
+    s = b.size
+    stage_v = np.empty(s)
+    stage_a = np.zeros(s)
+    n_steps = n_full + (1 if h_last > 0.0 else 0)
+    x = x0
+    v = v0
+    out_x[0] = x
+    out_v[0] = v
+    for n in range(n_steps):
+        t = n * h
+        step = h if n < n_full else h_last
+        for i in range(s):
+            xi = x
+            vi = v
+            for j in range(i):
+                xi += step * a[i, j] * stage_v[j]
+                vi += step * a[i, j] * stage_a[j]
+            stage_v[i] = vi
+            if evaluated[i]:
+                stage_a[i] = ACCELERATION(t + c[i] * step, xi, vi, params)
+        dx = 0.0
+        dv = 0.0
+        for i in range(s):
+            dx += b_pos[i] * stage_v[i]
+            dv += b[i] * stage_a[i]
+        x += step * dx
+        v += step * dv
+        if not (abs(x) <= blowup and abs(v) <= blowup):
+            return x, v, n + 1
+        if (n + 1) % stride == 0:
+            out_x[(n + 1) // stride] = x
+            out_v[(n + 1) // stride] = v
+    out_x[out_x.size - 1] = x
+    out_v[out_v.size - 1] = v
+    return x, v, 0
+
+
+BATCH_SIGNATURE = types.void(
+    types.float64[:, ::1],
+    types.float64[::1],
+    types.float64[::1],
+    types.float64,
+    types.float64[::1],
+    types.float64,
+    *_TABLEAU_TYPES,
+    types.float64[:, ::1],
+)
+
+
+def fixed_step_batch(params, x0, v0, t_end, h, blowup, a, b, b_pos, c, evaluated, out):  # noqa: ANN201
+    """Integrate case ``i`` (parameters ``params[i]``) with steps ``h[i]`` to ``t_end``.
+
+    ``out[i] = [x, v, peak |v|, diverged step or 0]``.
+    """
+    s = b.size
+    stage_v = np.empty(s)
+    stage_a = np.zeros(s)
+    for case in range(x0.size):
+        p = params[case]
+        step_full = h[case]
+        n_full = int(t_end / step_full)
+        last = t_end - n_full * step_full
+        n_steps = n_full + (1 if last > BATCH_LAST_STEP_REL_TOL * step_full else 0)
+        x = x0[case]
+        v = v0[case]
+        peak = abs(v)
+        diverged = 0.0
+        for n in range(n_steps):
+            t = n * step_full
+            step = step_full if n < n_full else last
+            for i in range(s):
+                xi = x
+                vi = v
+                for j in range(i):
+                    xi += step * a[i, j] * stage_v[j]
+                    vi += step * a[i, j] * stage_a[j]
+                stage_v[i] = vi
+                if evaluated[i]:
+                    stage_a[i] = ACCELERATION(t + c[i] * step, xi, vi, p)
+            dx = 0.0
+            dv = 0.0
+            for i in range(s):
+                dx += b_pos[i] * stage_v[i]
+                dv += b[i] * stage_a[i]
+            x += step * dx
+            v += step * dv
+            peak = max(peak, abs(v))
+            if not (abs(x) <= blowup and abs(v) <= blowup):
+                diverged = n + 1.0
+                break
+        out[case, 0] = x
+        out[case, 1] = v
+        out[case, 2] = peak
+        out[case, 3] = diverged
+
+
+def integrate_fixed(
+    tableau: ButcherTableau, dynamics: Dynamics, params: np.ndarray, x0: float, v0: float, plan: StepPlan, blowup: float
+) -> Trajectory:
+    """Integrate with a fixed-step tableau on ``plan``; |x| or |v| above ``blowup`` counts as divergence."""
+    out_x = np.full(plan.n_samples, np.nan)
+    out_v = np.full(plan.n_samples, np.nan)
+    kernel = specialise(fixed_step_loop, LOOP_SIGNATURE, dynamics)
+    x, v, diverged = kernel(
+        np.ascontiguousarray(params, dtype=np.float64),
+        x0,
+        v0,
+        plan.h,
+        plan.n_full,
+        plan.h_last,
+        plan.stride,
+        blowup,
+        *tableau.arrays,
+        out_x,
+        out_v,
+    )
+    steps = diverged or plan.n_steps
+    trajectory = Trajectory(
+        method=tableau.name,
+        x=out_x,
+        v=out_v,
+        final_t=plan.t_end,
+        final_x=x,
+        final_v=v,
+        steps=steps,
+        rhs_evaluations=steps * tableau.evaluations_per_step,
+    )
+    if diverged:
+        trajectory.final_x = trajectory.final_v = None
+        trajectory.diverged_at_step = diverged
+        trajectory.diverged_at_t = min(diverged * plan.h, plan.t_end)
+    return trajectory
+
+
+@dataclass(frozen=True)
+class BatchFinal:
+    """Final states [m, m/s] and peak speeds [m/s] of many independent cases run side by side; NaN where a case diverged."""
+
+    x: np.ndarray
+    v: np.ndarray
+    peak_speed: np.ndarray
+
+
+def integrate_fixed_batch(
+    tableau: ButcherTableau,
+    dynamics: Dynamics,
+    params: np.ndarray,
+    x0: np.ndarray,
+    v0: np.ndarray,
+    t_end: float,
+    h: np.ndarray,
+    blowup: float,
+) -> BatchFinal:
+    """Integrate each row of ``params`` from ``(x0[i], v0[i])`` with its own step ``h[i]`` to ``t_end``, in one compiled call."""
+    out = np.zeros((len(x0), 4))
+    kernel = specialise(fixed_step_batch, BATCH_SIGNATURE, dynamics)
+    kernel(
+        np.ascontiguousarray(params, dtype=np.float64),
+        np.ascontiguousarray(x0, dtype=np.float64),
+        np.ascontiguousarray(v0, dtype=np.float64),
+        t_end,
+        np.ascontiguousarray(h, dtype=np.float64),
+        blowup,
+        *tableau.arrays,
+        out,
+    )
+    diverged = out[:, 3] > 0
+    return BatchFinal(np.where(diverged, np.nan, out[:, 0]), np.where(diverged, np.nan, out[:, 1]), out[:, 2])

@@ -1,0 +1,68 @@
+"""SciPy's implicit and switching methods (Radau IIA, BDF, LSODA) on ``y = [x, v]``, bounded in evaluations."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from app.integrators.base import EvaluationLimitError, Trajectory
+from app.integrators.compiled import Dynamics
+
+
+def integrate_scipy(
+    name: str,
+    scipy_name: str,
+    dynamics: Dynamics,
+    params: np.ndarray,
+    x0: float,
+    v0: float,
+    t_end: float,
+    t_eval: np.ndarray,
+    rtol: float,
+    atol: float | np.ndarray,
+    max_rhs_evaluations: int,
+) -> Trajectory:
+    """Integrate with :func:`scipy.integrate.solve_ivp` (``f(t, y) = [v, a(t, x, v)]``); ``t_eval`` from its dense output.
+
+    Raises :class:`EvaluationLimitError` once ``max_rhs_evaluations`` is passed; a failure of the
+    method itself (e.g. LSODA on an extremely stiff system) is reported in the trajectory, not raised.
+    """
+    acceleration = dynamics.compiled
+    p = np.ascontiguousarray(params, dtype=np.float64)
+    count = 0
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        nonlocal count
+        count += 1
+        if count > max_rhs_evaluations:
+            raise EvaluationLimitError(name, max_rhs_evaluations)
+        return np.array([y[1], acceleration(t, y[0], y[1], p)])
+
+    sol = solve_ivp(rhs, (0.0, t_end), [x0, v0], method=scipy_name, rtol=rtol, atol=atol, dense_output=True)
+    if not sol.success:
+        return Trajectory(
+            method=name,
+            x=np.full(t_eval.size, np.nan),
+            v=np.full(t_eval.size, np.nan),
+            final_t=t_end,
+            final_x=None,
+            final_v=None,
+            steps=len(sol.t) - 1,
+            rhs_evaluations=count,
+            diverged_at_step=len(sol.t),
+            diverged_at_t=float(sol.t[-1]),
+            failure=str(sol.message),
+        )
+    samples = sol.sol(t_eval)
+    if t_eval[-1] == t_end:
+        samples[:, -1] = sol.y[:, -1]
+    return Trajectory(
+        method=name,
+        x=np.ascontiguousarray(samples[0]),
+        v=np.ascontiguousarray(samples[1]),
+        final_t=t_end,
+        final_x=float(sol.y[0, -1]),
+        final_v=float(sol.y[1, -1]),
+        steps=len(sol.t) - 1,
+        rhs_evaluations=count,
+    )

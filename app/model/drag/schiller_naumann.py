@@ -1,0 +1,89 @@
+"""Schiller-Naumann: Stokes drag corrected for inertia up to Re = 1000, Newton drag (C_d = 0.44) above.
+
+``F = 6 pi eta r v (1 + 0.15 Re^0.687)`` for Re < 1000 (L. Schiller and A. Naumann, "Uber die
+grundlegenden Berechnungen bei der Schwerkraftaufbereitung", Z. Ver. Dtsch. Ing. 77, 318-320 (1933));
+``C_d = 0.44`` above, the Newton-regime value of R. Clift, J. R. Grace and M. E. Weber, *Bubbles,
+Drops, and Particles* (Academic Press, 1978), table 5.2. Tends to Stokes drag as Re -> 0.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from app.integrators.compiled import Dynamics
+from app.model.constants import DRAG_CRISIS_REYNOLDS
+from app.model.drag.base import P_CONSTANT, P_DRAG, P_STIFFNESS, DragLaw
+from app.model.drag.quadratic import quadratic_coefficient_kg_per_m
+from app.model.drag.stokes import stokes_coefficient_kg_per_s
+
+if TYPE_CHECKING:
+    from app.model.sphere import SphereOnSpring
+
+RE_MAX = 1000.0  # the correlation's upper end; C_d is nearly constant above it
+NEWTON_DRAG_COEFFICIENT = 0.44  # C_d above Re = 1000 (Clift, Grace and Weber 1978)
+P_LINEAR = P_DRAG  # c / m_eff [1/s]
+P_QUADRATIC = P_DRAG + 1  # 1/2 rho_f 0.44 pi r^2 / m_eff [1/m]
+P_RE_PER_SPEED = P_DRAG + 2  # rho_f 2r / eta [s/m]; infinite in an inviscid fluid
+
+
+def schiller_naumann_acceleration(t, x, v, p):  # noqa: ANN001, ANN201, ARG001
+    """``a = -(k/m_eff) x - F(v)/m_eff + (m - rho_f V) g / m_eff`` with the Schiller-Naumann force."""
+    speed = abs(v)
+    reynolds = p[P_RE_PER_SPEED] * speed
+    # reynolds < RE_MAX is False for NaN (an inviscid fluid at rest): the Newton branch then gives 0
+    drag = p[P_LINEAR] * v * (1.0 + 0.15 * reynolds**0.687) if reynolds < RE_MAX else p[P_QUADRATIC] * speed * v
+    return -p[P_STIFFNESS] * x - drag + p[P_CONSTANT]
+
+
+def _reynolds_per_speed(system: SphereOnSpring) -> float:
+    if system.viscosity_pa_s <= 0.0:
+        return math.inf
+    return system.fluid_density_kg_m3 * 2.0 * system.radius_m / system.viscosity_pa_s
+
+
+class SchillerNaumann(DragLaw):
+    """The standard correlation for a rigid sphere from creeping flow to the Newton regime."""
+
+    name = "schiller_naumann"
+    label = "Schiller-Naumann"
+    prose = "the Schiller-Naumann correlation"
+    formula = "F = 6 pi eta r v (1 + 0.15 Re^0.687) for Re < 1000, C_d = 0.44 above"
+    description = "Stokes drag with Schiller and Naumann's inertia correction up to Re = 1000, C_d = 0.44 above: Re up to 2e5."
+    reference = (
+        "L. Schiller and A. Naumann, Z. Ver. Dtsch. Ing. 77, 318-320 (1933); C_d = 0.44 above Re = 1000 from "
+        "R. Clift, J. R. Grace and M. E. Weber, Bubbles, Drops, and Particles (Academic Press, 1978)"
+    )
+    linear = False
+    reynolds_range = (0.0, DRAG_CRISIS_REYNOLDS)
+    priority = 2
+    dynamics = Dynamics("schiller_naumann", schiller_naumann_acceleration)
+    cost_per_evaluation_ns = 1.0
+    too_fast = "overestimates the drag past the drag crisis"
+
+    def drag_parameters(self, system: SphereOnSpring) -> tuple[float, ...]:
+        m_eff = system.effective_mass_kg
+        return (
+            stokes_coefficient_kg_per_s(system) / m_eff,
+            quadratic_coefficient_kg_per_m(system, NEWTON_DRAG_COEFFICIENT) / m_eff,
+            _reynolds_per_speed(system),
+        )
+
+    def force_n(self, system: SphereOnSpring, v: np.ndarray) -> np.ndarray:
+        v = np.asarray(v, dtype=np.float64)
+        speed = np.abs(v)
+        with np.errstate(invalid="ignore", over="ignore"):
+            reynolds = _reynolds_per_speed(system) * speed
+            low = stokes_coefficient_kg_per_s(system) * v * (1.0 + 0.15 * reynolds**0.687)
+        high = quadratic_coefficient_kg_per_m(system, NEWTON_DRAG_COEFFICIENT) * speed * v
+        return np.where(reynolds < RE_MAX, low, high)
+
+    def slope_at_rest_kg_per_s(self, system: SphereOnSpring) -> float:
+        return stokes_coefficient_kg_per_s(system)
+
+    def nonsmooth_speeds_m_per_s(self, system: SphereOnSpring) -> tuple[float, ...]:
+        """``|v|^1.687`` at v = 0, and the switch to the Newton regime at Re = 1000."""
+        per_speed = _reynolds_per_speed(system)
+        return (0.0,) if not math.isfinite(per_speed) else (0.0, RE_MAX / per_speed)

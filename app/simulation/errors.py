@@ -1,0 +1,17 @@
+"""Why a run is refused: valid field by field, but over a work bound or asking the impossible."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+RefusalKind = Literal["work_limit", "unavailable"]
+
+
+class RefusedError(ValueError):
+    """A run that cannot be done as asked; ``field`` names the input to change, ``kind`` the reason."""
+
+    def __init__(self, field: str, message: str, kind: RefusalKind = "work_limit") -> None:
+        super().__init__(message)
+        self.field = field
+        self.message = message
+        self.kind: RefusalKind = kind

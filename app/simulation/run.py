@@ -1,0 +1,300 @@
+"""One simulation run: the physical model solved by several methods on one time grid.
+
+Every method is measured against the truth (the drag law's closed form where it has one, a
+tight-tolerance reference otherwise); the work is bounded before anything is integrated.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from app import solver
+from app.model.errors import NoClosedFormError
+from app.model.sphere import SphereOnSpring
+from app.simulation.budget import (
+    AMPLITUDE_FLOOR_M,
+    WHOLE_STEPS_REL_TOL,
+    AdaptiveBudget,
+    check_fixed_steps,
+    check_output,
+    check_stiffness,
+    divergence_bound,
+    linearized,
+    stiffness_ratio,
+)
+from app.simulation.errors import RefusedError
+from app.simulation.methods import EXACT, REFERENCE, REFERENCE_ATOL_FRACTION, REFERENCE_RTOL
+from app.simulation.warnings import accuracy_warning, divergence_warning, physics_warnings, stability_warning
+
+REFERENCE_SPEED_SAMPLES = 4001  # dense samples of the reference for the peak speed and the Re range
+POTENTIAL_FLOW_ADDED_MASS = "G. K. Batchelor, An Introduction to Fluid Dynamics (Cambridge, 1967), section 6.4: added mass rho_f V / 2"
+REFERENCE_SOURCE = (
+    "E. Hairer, S. P. Norsett and G. Wanner, Solving Ordinary Differential Equations I, 2nd ed. (Springer, 1993): "
+    f"DOP853 at rtol {REFERENCE_RTOL:g}"
+)
+
+
+@dataclass(frozen=True)
+class Numerics:
+    """How to solve: time span and step [s], methods, tolerances, output size, and what to report."""
+
+    duration_s: float
+    time_step_s: float
+    methods: tuple[str, ...]
+    rtol: float
+    atol: float
+    max_points: int
+    energy_terms: bool = False
+    """Also report kinetic, potential and dissipated energy per method."""
+
+
+@dataclass(frozen=True)
+class Truth:
+    """What every method is measured against, on the output grid and at the end."""
+
+    label: str
+    x: np.ndarray
+    v: np.ndarray
+    final_x: float
+    final_v: float
+    peak_speed_m_per_s: float
+    min_speed_m_per_s: float
+    trajectory: solver.Trajectory | None = None
+
+
+def plan(numerics: Numerics) -> solver.StepPlan:
+    """The fixed-step schedule and output grid of a run."""
+    return solver.plan_steps(numerics.duration_s, numerics.time_step_s, numerics.max_points, WHOLE_STEPS_REL_TOL)
+
+
+def _fixed(numerics: Numerics) -> list[solver.ButcherTableau]:
+    return [m for name in numerics.methods if isinstance(m := solver.METHODS.get(name), solver.ButcherTableau)]
+
+
+def _adaptive(numerics: Numerics) -> list[solver.AdaptiveMethod]:
+    return [m for name in numerics.methods if isinstance(m := solver.METHODS.get(name), solver.AdaptiveMethod)]
+
+
+def reference_solution(
+    system: SphereOnSpring, duration_s: float, t: np.ndarray, budget: AdaptiveBudget
+) -> tuple[solver.Trajectory, np.ndarray]:
+    """DOP853 at rtol 1e-12 (Radau if the system is too stiff for it); its samples on ``t`` and its dense speeds."""
+    scale = max(system.amplitude_scale_m, abs(system.equilibrium_position_m), AMPLITUDE_FLOOR_M)
+    atol = np.array([scale, scale * system.natural_angular_frequency_rad_per_s]) * REFERENCE_ATOL_FRACTION
+    dense = np.union1d(t, np.linspace(0.0, duration_s, REFERENCE_SPEED_SAMPLES))
+    s, d = linearized(system, 0.0)
+    method = solver.DOP853
+    try:
+        check_stiffness(method, duration_s, s, d)
+    except RefusedError:
+        method = solver.RADAU
+    trajectory = budget.run(method, system, duration_s, dense, REFERENCE_RTOL, atol, REFERENCE, field="duration_s")
+    on_grid = np.searchsorted(dense, t)
+    speeds = np.abs(trajectory.v)
+    trajectory.x, trajectory.v = trajectory.x[on_grid], trajectory.v[on_grid]
+    trajectory.method = REFERENCE
+    return trajectory, speeds
+
+
+def find_truth(system: SphereOnSpring, numerics: Numerics, t: np.ndarray, budget: AdaptiveBudget) -> Truth:
+    """The closed form on ``t`` where the law has one, else the reference; refuses ``exact`` without a closed form."""
+    if system.has_exact_solution:
+        x, v = system.exact(t)
+        final_x, final_v = (float(a) for a in system.exact(numerics.duration_s))
+        x[-1], v[-1] = final_x, final_v
+        peak = system.peak_speed_m_per_s(numerics.duration_s)
+        return Truth(EXACT, x, v, final_x, final_v, peak, 0.0 if system.oscillates else min(abs(final_v), abs(v[0])))
+    if EXACT in numerics.methods:
+        error = NoClosedFormError(system.drag_law.name)
+        raise RefusedError("methods", f"exact is unavailable: {error.message}; ask for reference instead", "unavailable") from error
+    trajectory, speeds = reference_solution(system, numerics.duration_s, t, budget)
+    if trajectory.final_x is None or trajectory.final_v is None:
+        raise RefusedError("duration_s", "the reference solution diverged; shorten duration_s")
+    return Truth(
+        REFERENCE, trajectory.x, trajectory.v, trajectory.final_x, trajectory.final_v, float(speeds.max()), float(speeds.min()), trajectory
+    )
+
+
+def provenance(system: SphereOnSpring, truth_label: str) -> list[dict[str, str]]:
+    """Which laws and models produced the answer, each with its reference."""
+    law = system.drag_law
+    models = [{"role": "drag_law", "name": law.name, "label": law.label, "reference": law.reference}]
+    if system.added_mass_kg > 0.0 and system.drag_state.added_mass_kg is None:
+        models.append(
+            {"role": "added_mass", "name": "potential_flow", "label": "Potential-flow added mass", "reference": POTENTIAL_FLOW_ADDED_MASS}
+        )
+    if truth_label == EXACT:
+        models.append({"role": "truth", "name": EXACT, "label": "Closed form", "reference": law.reference})
+    else:
+        models.append({"role": "truth", "name": REFERENCE, "label": "Reference solution", "reference": REFERENCE_SOURCE})
+    return models
+
+
+def describe_system(system: SphereOnSpring, truth: Truth) -> dict[str, Any]:
+    """The derived quantities of the system, each named with its unit."""
+    e0 = system.initial_energy_j
+    e1 = float(system.mechanical_energy_j(truth.final_x, truth.final_v))
+    w0 = system.natural_angular_frequency_rad_per_s
+    s, d = linearized(system, truth.peak_speed_m_per_s)
+    max_re = system.reynolds_number(truth.peak_speed_m_per_s)
+    valid = system.valid_drag_law(max_re)  # type: ignore[arg-type]
+    quantities = system.drag_state.quantities
+    return {
+        "drag_law": system.drag_law.name,
+        "valid_drag_law": None if valid is None else valid.name,
+        "error_reference": truth.label,
+        "models": provenance(system, truth.label),
+        "drag_coefficient_kg_per_s": system.stokes_drag_coefficient_kg_per_s,
+        "effective_damping_kg_per_s": system.effective_damping_kg_per_s,
+        "effective_mass_kg": system.effective_mass_kg,
+        "added_mass_kg": system.added_mass_kg,
+        "displaced_mass_kg": system.displaced_mass_kg,
+        "oscillation_angular_frequency_rad_per_s": quantities.get("oscillation_angular_frequency_rad_per_s"),
+        "penetration_depth_m": quantities.get("penetration_depth_m"),
+        "natural_angular_frequency_rad_per_s": w0,
+        "natural_frequency_hz": w0 / (2.0 * math.pi),
+        "decay_rate_per_s": system.decay_rate_per_s,
+        "damping_ratio": system.damping_ratio,
+        "regime": system.regime.value,
+        "damped_angular_frequency_rad_per_s": system.damped_angular_frequency_rad_per_s,
+        "damped_period_s": system.damped_period_s,
+        "quality_factor": system.quality_factor,
+        "decay_time_s": system.decay_time_s,
+        "logarithmic_decrement": system.logarithmic_decrement,
+        "stiffness_ratio": stiffness_ratio(s, d),
+        "sphere_volume_m3": system.sphere_volume_m3,
+        "sphere_density_kg_m3": system.sphere_density_kg_m3,
+        "equilibrium_position_m": system.equilibrium_position_m,
+        "net_weight_n": system.net_weight_n,
+        "lighter_than_fluid": system.lighter_than_fluid,
+        "initial_energy_j": e0,
+        "final_energy_j": e1,
+        "energy_dissipated_j": e0 - e1,
+        "peak_speed_m_per_s": truth.peak_speed_m_per_s,
+        "min_reynolds_number": system.reynolds_number(truth.min_speed_m_per_s),
+        "max_reynolds_number": max_re,
+    }
+
+
+def _energies(system: SphereOnSpring, x: np.ndarray, v: np.ndarray, terms: bool) -> dict[str, np.ndarray]:
+    """``energy_j`` always; with ``terms`` also kinetic, potential and dissipated (``E0 - E``: drag work plus the method's error)."""
+    total = system.mechanical_energy_j(x, v)
+    energies = {"energy_j": total}
+    if terms:
+        energies |= {
+            "kinetic_energy_j": system.kinetic_energy_j(v),
+            "potential_energy_j": system.potential_energy_j(x),
+            "dissipated_energy_j": system.initial_energy_j - total,
+        }
+    return energies
+
+
+def _result(system: SphereOnSpring, trajectory: solver.Trajectory, kind: str, truth: Truth, terms: bool) -> dict[str, Any]:
+    diverged = trajectory.diverged_at_step is not None or not (np.isfinite(trajectory.x).all() and np.isfinite(trajectory.v).all())
+    result: dict[str, Any] = {
+        "kind": kind,
+        "x_m": trajectory.x,
+        "v_m_per_s": trajectory.v,
+        **_energies(system, trajectory.x, trajectory.v, terms),
+        "final": {"t_s": trajectory.final_t, "x_m": trajectory.final_x, "v_m_per_s": trajectory.final_v},
+        "steps": trajectory.steps,
+        "rhs_evaluations": trajectory.rhs_evaluations,
+        "diverged": diverged,
+        "diverged_at_step": trajectory.diverged_at_step,
+        "diverged_at_t_s": trajectory.diverged_at_t,
+        "max_abs_error_m": None,
+        "final_abs_error_m": None,
+    }
+    if not diverged:
+        result["max_abs_error_m"] = float(np.max(np.abs(trajectory.x - truth.x)))
+        result["final_abs_error_m"] = abs(float(trajectory.final_x) - truth.final_x)  # type: ignore[arg-type]
+    return result
+
+
+def _exact_result(system: SphereOnSpring, truth: Truth, duration_s: float, terms: bool) -> dict[str, Any]:
+    return {
+        "kind": "closed_form",
+        "x_m": truth.x,
+        "v_m_per_s": truth.v,
+        **_energies(system, truth.x, truth.v, terms),
+        "final": {"t_s": duration_s, "x_m": truth.final_x, "v_m_per_s": truth.final_v},
+        "steps": None,
+        "rhs_evaluations": 0,
+        "diverged": False,
+        "diverged_at_step": None,
+        "diverged_at_t_s": None,
+        "max_abs_error_m": 0.0,
+        "final_abs_error_m": 0.0,
+    }
+
+
+def check_work(numerics: Numerics) -> solver.StepPlan:
+    """Refuse, before any integration, a run whose fixed steps or output would exceed the bounds; the plan otherwise."""
+    schedule = plan(numerics)
+    if _fixed(numerics):
+        check_fixed_steps(schedule.n_steps, numerics.duration_s)
+    check_output(len(numerics.methods), schedule.n_samples, 1)
+    return schedule
+
+
+def _run_fixed(
+    method: solver.ButcherTableau,
+    system: SphereOnSpring,
+    numerics: Numerics,
+    schedule: solver.StepPlan,
+    truth: Truth,
+    sd: tuple[float, float],
+) -> tuple[dict[str, Any], list[str]]:
+    blowup = divergence_bound(system)
+    x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
+    trajectory = solver.integrate_fixed(method, system.dynamics, system.acceleration_parameters, x0, v0, schedule, blowup)
+    result = _result(system, trajectory, "fixed_step", truth, numerics.energy_terms)
+    warnings = []
+    unstable, largest = stability_warning(method, system, numerics.time_step_s, *sd)
+    result["largest_stable_time_step_s"] = largest
+    if unstable:
+        warnings.append(unstable)
+    elif not result["diverged"]:
+        amplitude = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M)
+        accuracy = accuracy_warning(method.name, method.order, result["max_abs_error_m"], amplitude, numerics.time_step_s)
+        if accuracy:
+            warnings.append(accuracy)
+    if result["diverged"]:
+        warnings.append(divergence_warning(method.name, result, trajectory.failure))
+    return result, warnings
+
+
+def simulate(system: SphereOnSpring, numerics: Numerics) -> dict[str, Any]:
+    """Solve the system with every requested method; returns ``system``, ``t_s``, ``results``, ``warnings``."""
+    schedule = check_work(numerics)
+    t = schedule.sample_times
+    budget = AdaptiveBudget()
+    truth = find_truth(system, numerics, t, budget)
+    sd = linearized(system, truth.peak_speed_m_per_s)
+    for method in _adaptive(numerics):
+        check_stiffness(method, numerics.duration_s, *sd)
+    described = describe_system(system, truth)
+    warnings = physics_warnings(system, described)
+    results: dict[str, Any] = {}
+    for name in numerics.methods:
+        if name == EXACT:
+            results[name] = _exact_result(system, truth, numerics.duration_s, numerics.energy_terms)
+            continue
+        if name == REFERENCE:
+            reference = truth.trajectory or reference_solution(system, numerics.duration_s, t, budget)[0]
+            results[name] = _result(system, reference, "reference", truth, numerics.energy_terms)
+            continue
+        integrator = solver.METHODS[name]
+        if isinstance(integrator, solver.ButcherTableau):
+            results[name], notes = _run_fixed(integrator, system, numerics, schedule, truth, sd)
+            warnings += notes
+            continue
+        trajectory = budget.run(integrator, system, numerics.duration_s, t, numerics.rtol, numerics.atol, name)
+        results[name] = _result(system, trajectory, "adaptive", truth, numerics.energy_terms)
+        if results[name]["diverged"]:
+            warnings.append(divergence_warning(name, results[name], trajectory.failure))
+    return {"system": described, "t_s": t, "results": results, "warnings": warnings}

@@ -1,0 +1,133 @@
+"""From a validated request to an answer: the fluid looked up, the model built, the run made, the body encoded."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import Response
+
+from app.model.fluids import Fluid
+from app.simulation.errors import RefusedError
+from app.simulation.run import Numerics, simulate
+from app.simulation.studies import compare_fluids, convergence
+from app.web import bounds
+from app.web.responses import CSV_MEDIA_TYPE, FastJSONResponse, trajectories_csv
+from app.web.schemas import (
+    CUSTOM_FLUID,
+    CompareFluidsRequest,
+    ConvergenceRequest,
+    CriticalDampingRequest,
+    FluidFields,
+    SimulationRequest,
+    SphereFields,
+)
+
+Where = Literal["query", "body"]
+FluidTable = dict[str, Fluid]
+
+
+def unknown_fluid(where: Where, loc: tuple[str | int, ...]) -> RequestValidationError:
+    """A 422 for a fluid id the table does not have; the ids are listed at ``GET /fluids``."""
+    return RequestValidationError(
+        [{"type": "choice", "loc": (where, *loc), "msg": "unknown fluid id; allowed: the ids listed at GET /fluids", "input": None}]
+    )
+
+
+def fluid_of(request: FluidFields, table: FluidTable, where: Where) -> dict[str, Any]:
+    """The fluid as it will be reported: the table's entry, or the custom properties."""
+    if request.is_custom_fluid:
+        return {
+            "id": CUSTOM_FLUID,
+            "name": "Custom fluid",
+            "viscosity_pa_s": request.viscosity_pa_s,
+            "density_kg_m3": request.density_kg_m3,
+        }
+    fluid = table.get(request.fluid or bounds.DEFAULT_FLUID)
+    if fluid is None:
+        raise unknown_fluid(where, ("fluid",))
+    return fluid.model_dump()
+
+
+def fluid_model(fluid: dict[str, Any]) -> dict[str, str]:
+    """Where the fluid's properties come from, as a model reference."""
+    if fluid["id"] == CUSTOM_FLUID:
+        return {"role": "fluid_properties", "name": CUSTOM_FLUID, "label": "Custom fluid", "reference": "given in the request"}
+    return {"role": "fluid_properties", "name": fluid["id"], "label": fluid["name"], "reference": fluid["source"]}
+
+
+def simulation_outcome(request: SimulationRequest, table: FluidTable, where: Where) -> dict[str, Any]:
+    """Run the request; the JSON body as a dict (NumPy arrays left for orjson)."""
+    fluid = fluid_of(request, table, where)
+    system = request.system(fluid["viscosity_pa_s"], fluid["density_kg_m3"])
+    numerics = Numerics(
+        duration_s=request.duration_s,
+        time_step_s=request.time_step_s,
+        methods=tuple(request.methods),
+        rtol=request.rtol,
+        atol=request.atol,
+        max_points=request.max_points,
+        energy_terms=request.energy_terms,
+    )
+    parameters = request.model_dump(exclude={"format", "viscosity_pa_s", "density_kg_m3", "fluid"})
+    parameters["fluid"] = fluid
+    outcome = simulate(system, numerics)
+    outcome["system"]["models"].append(fluid_model(fluid))
+    return {"parameters": parameters, **outcome}
+
+
+def simulation_response(request: SimulationRequest, table: FluidTable, where: Where, accept: str) -> Response:
+    """The run as JSON, or as CSV when the request or its ``Accept`` header asks for it."""
+    outcome = simulation_outcome(request, table, where)
+    if request.format == "csv" or CSV_MEDIA_TYPE in accept:
+        return Response(
+            trajectories_csv(outcome["t_s"], outcome["results"]),
+            media_type=CSV_MEDIA_TYPE,
+            headers={"Content-Disposition": 'attachment; filename="viscospring.csv"'},
+        )
+    return FastJSONResponse(outcome)
+
+
+def _parameters(request: SphereFields, exclude: set[str]) -> dict[str, Any]:
+    return request.model_dump(mode="json", exclude=exclude)
+
+
+def convergence_response(request: ConvergenceRequest, table: FluidTable) -> Response:
+    """The work-precision study of the request's sphere and methods."""
+    fluid = fluid_of(request, table, "body")
+    system = request.system(fluid["viscosity_pa_s"], fluid["density_kg_m3"])
+    study = convergence(system, request.duration_s, list(request.methods), request.time_steps_s, request.tolerances)
+    parameters = _parameters(request, {"viscosity_pa_s", "density_kg_m3", "fluid"}) | {"fluid": fluid}
+    return FastJSONResponse({"parameters": parameters, **study})
+
+
+def compare_fluids_response(request: CompareFluidsRequest, table: FluidTable) -> Response:
+    """The request's sphere in each of its fluids (default: the whole table), in one batch."""
+    for index, fid in enumerate(request.fluids or ()):
+        if fid not in table:
+            raise unknown_fluid("body", ("fluids", index))
+    chosen = [table[fid] for fid in (request.fluids or table)]
+    template = request.system(chosen[0].viscosity_pa_s, chosen[0].density_kg_m3)
+    rows, warnings = compare_fluids(template, [(f.id, f.viscosity_pa_s, f.density_kg_m3) for f in chosen], request.duration_s)
+    for row, fluid in zip(rows, chosen, strict=True):
+        row["name"] = fluid.name
+        row["temperature_c"] = fluid.temperature_c
+    return FastJSONResponse({"parameters": _parameters(request, set()), "fluids": rows, "warnings": warnings})
+
+
+def critical_damping_response(request: CriticalDampingRequest, table: FluidTable) -> Response:
+    """The custom fluid of the same density whose viscosity critically damps the sphere under Stokes drag."""
+    fluid = fluid_of(request, table, "body")
+    density = fluid["density_kg_m3"]
+    eta = request.system(fluid["viscosity_pa_s"], density).critical_viscosity_pa_s()
+    if eta > bounds.VISCOSITY_MAX_PA_S:
+        raise RefusedError(
+            "viscosity_pa_s",
+            f"critical damping of this sphere needs eta = {eta:.3g} Pa s, above the largest allowed {bounds.VISCOSITY_MAX_PA_S:g}: "
+            "lower mass_kg or spring_constant_n_per_m, or raise radius_m",
+            "unavailable",
+        )
+    stokes = request.model_copy(update={"drag": "stokes"})
+    zeta = stokes.system(eta, density).damping_ratio
+    fields = {"fluid": CUSTOM_FLUID, "viscosity_pa_s": eta, "density_kg_m3": density, "drag": "stokes"}
+    return FastJSONResponse({"viscosity_pa_s": eta, "density_kg_m3": density, "damping_ratio": zeta, "fields": fields})

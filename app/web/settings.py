@@ -1,0 +1,86 @@
+"""Service settings, from ``VISCOSPRING_*`` environment variables and command-line flags, checked at start.
+
+One :class:`Settings` object builds the app (:func:`app.main.create_app`); a bad value stops the
+start with one line naming the variable and what it accepts (:class:`SettingsError`).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+from pydantic import Field, ValidationError, field_validator
+from pydantic_settings import BaseSettings, NoDecode, SettingsConfigDict
+
+from app.model.fluids import DEFAULT_FLUIDS_PATH
+
+ENV_PREFIX = "VISCOSPRING_"
+DEFAULT_HOST = "127.0.0.1"  # loopback unless asked: a fresh install is not exposed to the network
+DEFAULT_PORT = 8000
+PORT_MIN, PORT_MAX = 1, 65_535  # the TCP port range
+DEFAULT_MAX_RUNNING = 2  # simulations computing at once: one per core of the machines this runs on
+DEFAULT_MAX_WAITING = 32  # simulations queued behind them before the service answers 503
+MAX_CONCURRENCY = 1024  # beyond this a queue only hides overload
+DEFAULT_RATE_LIMIT_PER_MINUTE = 600  # per client: ten simulations a second is generous for a person or a script
+RATE_LIMIT_MAX_PER_MINUTE = 1_000_000
+
+
+class SettingsError(ValueError):
+    """A setting that cannot be used; the message names the variable and what it accepts."""
+
+
+class Settings(BaseSettings):
+    """Where the server listens, how much work it takes on at once, and what it reads at start."""
+
+    model_config = SettingsConfigDict(env_prefix=ENV_PREFIX, frozen=True, extra="forbid")
+
+    host: str = Field(DEFAULT_HOST, min_length=1, description="Address to listen on.")
+    port: int = Field(DEFAULT_PORT, ge=PORT_MIN, le=PORT_MAX, description="TCP port.")
+    max_running: int = Field(DEFAULT_MAX_RUNNING, ge=1, le=MAX_CONCURRENCY, description="Simulations computing at once.")
+    max_waiting: int = Field(DEFAULT_MAX_WAITING, ge=0, le=MAX_CONCURRENCY, description="Simulations queued behind them.")
+    rate_limit_per_minute: int = Field(
+        DEFAULT_RATE_LIMIT_PER_MINUTE,
+        ge=0,
+        le=RATE_LIMIT_MAX_PER_MINUTE,
+        description="Requests a minute per client; 0 turns the limit off.",
+    )
+    cors_origins: Annotated[tuple[str, ...], NoDecode] = Field((), description="Comma-separated origins allowed by CORS; empty: CORS off.")
+    fluids_file: Path = Field(DEFAULT_FLUIDS_PATH, description="The fluid table (another table in the same format, e.g. a lab's own).")
+    warm_up: bool = Field(True, description="Compile or load every kernel and exercise every route before serving.")
+
+    @field_validator("cors_origins", mode="before")
+    @classmethod
+    def _origins(cls, value: Any) -> Any:
+        if isinstance(value, str):
+            value = tuple(origin.strip() for origin in value.split(",") if origin.strip())
+        for origin in value:
+            if not str(origin).startswith(("http://", "https://")):
+                raise ValueError(f"must list http:// or https:// origins, got {origin!r}")
+        return value
+
+    @classmethod
+    def load(cls, **overrides: Any) -> Settings:
+        """The settings from the environment with ``overrides`` on top; a bad value raises :class:`SettingsError`."""
+        try:
+            return cls(**overrides)
+        except ValidationError as exc:
+            raise SettingsError(_one_line(exc)) from None
+
+
+def _one_line(exc: ValidationError) -> str:
+    """``VISCOSPRING_PORT must be between 1 and 65535, got 70000`` from pydantic's first error."""
+    error = exc.errors()[0]
+    name = str(error["loc"][0]) if error["loc"] else "settings"
+    variable = f"{ENV_PREFIX}{name.upper()}"
+    field = Settings.model_fields.get(name)
+    low = high = None
+    for rule in field.metadata if field else ():
+        low = getattr(rule, "ge", low)
+        high = getattr(rule, "le", high)
+    got = error.get("input")
+    if error["type"] in ("greater_than_equal", "less_than_equal") and low is not None and high is not None:
+        return f"{variable} must be between {low} and {high}, got {got}"
+    if error["type"] == "int_parsing":
+        return f"{variable} must be a whole number, got {got!r}"
+    message = str(error["msg"]).removeprefix("Value error, ")
+    return f"{variable} {message}" if error["type"] == "value_error" else f"{variable}: {message}"
