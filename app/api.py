@@ -144,9 +144,9 @@ def get_fluid(fluid_id: Annotated[str, Path(examples=["glycerin"], description="
 
 
 @router.get("/catalogue", response_model=CatalogueBody, responses=_RATE_LIMITED, tags=["service"])
-def get_catalogue() -> Response:
+def get_catalogue(fluids: Fluids) -> Response:
     """Drag laws, methods, regimes, presets and every request field's label, unit and bounds: what a client builds its form from."""
-    return FastJSONResponse(catalogue())
+    return FastJSONResponse(catalogue(fluids))
 
 
 @router.get("/healthz", response_model=Health, tags=["service"])
@@ -157,9 +157,9 @@ def health(fluids: Fluids) -> Response:
 
 
 @router.get("/", response_class=HTMLResponse, include_in_schema=False)
-def page(request: Request) -> Response:
+def page(request: Request, fluids: Fluids) -> Response:
     """The interactive page, its form built from the catalogue (also embedded in it as JSON)."""
-    data = catalogue()
+    data = catalogue(fluids)
     fields = {name: data["fields"][name] for name in data["requests"]["simulate"]}
     gravity = {preset["name"]: preset["gravity_m_per_s2"] for preset in data["gravity_presets"]}
     context = {

@@ -15,6 +15,7 @@ from pydantic import BaseModel, Field
 from app import __version__
 from app.model.constants import GRAVITY_PRESETS_M_PER_S2
 from app.model.drag import DRAG_LAWS
+from app.model.fluids import Fluid
 from app.model.regimes import Regime
 from app.model.sphere import Orientation
 from app.simulation import studies
@@ -116,8 +117,8 @@ def _drag_laws() -> list[dict[str, Any]]:
     ]
 
 
-def catalogue() -> dict[str, Any]:
-    """The whole catalogue as JSON-ready data, read from the registries now."""
+def catalogue(fluids: dict[str, Fluid]) -> dict[str, Any]:
+    """The whole catalogue as JSON-ready data, read from the registries (and the service's fluid table) now."""
     return {
         "version": __version__,
         "drag_laws": _drag_laws(),
@@ -145,7 +146,11 @@ def catalogue() -> dict[str, Any]:
             "batch_steps_per_period": studies.BATCH_STEPS_PER_PERIOD,
         },
         "presets": [
-            *({"name": fluid, "kind": "fluid", "fields": {"fluid": fluid}} for fluid in PAPER_FLUIDS),
+            *(
+                {"name": fid, "kind": "fluid", "label": fluids[fid].name.split(" (")[0], "fields": {"fluid": fid}}
+                for fid in PAPER_FLUIDS
+                if fid in fluids
+            ),
             {"name": "critical", "kind": "computed", "label": "Critically damped", "endpoint": "/critical-damping"},
         ],
         "custom_fluid": CUSTOM_FLUID,

@@ -371,7 +371,7 @@ class CompareFluidsRequest(SphereFields):
     """The same sphere and spring in many fluids, for one duration."""
 
     model_config = ConfigDict(
-        json_schema_extra={"examples": [{"fluids": ["water", "glycerin", "blood", "honey"], "drag": "schiller_naumann"}]}
+        json_schema_extra={"examples": [{"fluids": ["water", "glycerin", "blood", "honey"], "drag": "quadratic"}]}
     )
 
     duration_s: float = duration_field()
