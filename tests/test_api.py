@@ -11,6 +11,7 @@ from typing import Any
 
 import pytest
 
+from app.model.drag.base import number
 from app.model.fluids import load_fluid_table
 from app.simulation import budget
 from app.web import bounds
@@ -56,7 +57,13 @@ def test_glycerin_gives_rk4_rk45_and_exact(client) -> None:
         assert result["rhs_evaluations"] >= result["steps"]
     assert body["results"]["rk4"]["steps"] == 1000
     assert body["results"]["rk4"]["rhs_evaluations"] == 4000
-    assert any(w.startswith("Re reaches 26.9") and "use schiller_naumann" in w for w in body["warnings"])  # Re ~ 27 in glycerin
+    # Re from the exact motion's own peak speed on the grid, written as the warnings write numbers
+    glycerin = TABLE["glycerin"]
+    peak = max(abs(v) for v in body["results"]["exact"]["v_m_per_s"])
+    reynolds = glycerin.density_kg_m3 * peak * 2 * bounds.DEFAULT_RADIUS_M / glycerin.viscosity_pa_s
+    assert body["system"]["max_reynolds_number"] == pytest.approx(reynolds, rel=1e-4)
+    expected = f"Re reaches {number(body['system']['max_reynolds_number'])}"
+    assert any(w.startswith(expected) and "use schiller_naumann" in w for w in body["warnings"]), body["warnings"]
 
 
 def test_get_and_post_give_the_same_result(client) -> None:

@@ -11,6 +11,7 @@ from scipy.integrate import trapezoid
 from app import solver
 from app.model.drag import DRAG_LAWS as LAWS
 from app.model.drag import DragLaw
+from app.model.drag.base import number
 from app.model.drag.unsteady_stokes import unsteady_stokes_terms
 from app.model.sphere import Orientation, SphereOnSpring
 from app.simulation.errors import RefusedError
@@ -154,9 +155,14 @@ def test_nonlinear_laws_are_measured_against_a_reference(law: DragLaw) -> None:
 
 
 def test_default_water_run_says_stokes_is_wrong_here() -> None:
-    out = simulate(SphereOnSpring(0.5, 0.05, 10.0, 1.0016e-3, 998.21, 0.1), Numerics(10.0, 0.01, ("rk4", "exact"), 1e-6, 1e-9, 100))
+    eta, rho, r = 1.0016e-3, 998.21, 0.05
+    out = simulate(SphereOnSpring(0.5, r, 10.0, eta, rho, 0.1), Numerics(10.0, 0.01, ("rk4", "exact"), 1e-6, 1e-9, 100))
     assert out["system"]["valid_drag_law"] == "schiller_naumann"
-    assert any(w.startswith("Re reaches 4.5e4") and "Stokes drag" in w and "use schiller_naumann" in w for w in out["warnings"])
+    # barely damped: the peak speed is w0 x0 at the first zero crossing
+    reynolds = rho * math.sqrt(10.0 / 0.5) * 0.1 * 2 * r / eta
+    assert out["system"]["max_reynolds_number"] == pytest.approx(reynolds, rel=1e-3)
+    expected = f"Re reaches {number(out['system']['max_reynolds_number'])}"
+    assert any(w.startswith(expected) and "Stokes drag" in w and "use schiller_naumann" in w for w in out["warnings"])
     assert any("set added_mass=true" in w for w in out["warnings"])
 
 

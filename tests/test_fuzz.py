@@ -41,6 +41,7 @@ from conftest import build_app
 
 # The fuzzing sends a few thousand requests from one address in a minute; the rate limit has its own tests.
 app = build_app()
+pytestmark = pytest.mark.fuzz
 
 SEED = int(os.environ.get("VISCOSPRING_FUZZ_SEED", "20240613"))
 SCALE = float(os.environ.get("VISCOSPRING_FUZZ_SCALE", "1"))  # budgets x SCALE: a deeper hunt by hand, e.g. 8

@@ -98,3 +98,16 @@ LSODA = AdaptiveMethod(
 Method = ButcherTableau | AdaptiveMethod
 METHODS: dict[str, Method] = {m.name: m for m in (EULER, SEMI_IMPLICIT_EULER, RK4, RK45, DOP853, RADAU, BDF, LSODA)}
 """Every integrator by name: the source of the API's method names."""
+
+
+def register(method: Method) -> Method:
+    """Add ``method`` to :data:`METHODS` (after the others); its name must be new."""
+    if method.name in METHODS:
+        raise ValueError(f"an integrator named {method.name!r} is registered already")
+    METHODS[method.name] = method
+    return method
+
+
+def unregister(name: str) -> None:
+    """Remove an integrator (for tests that register one of their own)."""
+    METHODS.pop(name)

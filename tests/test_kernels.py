@@ -1,0 +1,60 @@
+"""Each drag law gets its own compiled kernels, and keeps them across restarts with a warm on-disk cache."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# One explicit Euler step from (x0, v0) gives the acceleration the compiled loop computed: a = (v1 - v0) / h.
+SCRIPT = """
+import json
+from app import solver
+from app.integrators.compiled import specialise
+from app.integrators.fixed_step import LOOP_SIGNATURE, fixed_step_loop
+from app.model.drag import DRAG_LAWS
+from app.model.sphere import SphereOnSpring
+
+h, x0, v0 = 1e-3, 0.1, 0.3
+plan = solver.plan_steps(h, h, 1, 1e-9)
+out = {}
+for name, law in DRAG_LAWS.items():
+    s = SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, x0, v0, drag_law=law)
+    run = solver.integrate_fixed(solver.EULER, s.dynamics, s.acceleration_parameters, x0, v0, plan, 1e6)
+    model = (-10.0 * x0 - float(s.drag_force_n(v0)) + s.net_weight_n) / s.effective_mass_kg
+    kernel = specialise(fixed_step_loop, LOOP_SIGNATURE, s.dynamics)
+    out[name] = {"kernel": (run.final_v - v0) / h, "model": model, "cache_hits": sum(kernel.stats.cache_hits.values())}
+print(json.dumps(out))
+"""
+
+
+@pytest.fixture(scope="module")
+def two_starts(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, dict]:
+    """The script run twice in fresh processes sharing one empty numba cache directory."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path_factory.mktemp("numba-cache"))}
+    runs = []
+    for _ in range(2):
+        result = subprocess.run([sys.executable, "-c", SCRIPT], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+        assert result.returncode == 0, result.stderr[-2000:]
+        runs.append(json.loads(result.stdout.strip().splitlines()[-1]))
+    return runs[0], runs[1]
+
+
+def test_every_law_computes_its_own_force_cold_and_warm(two_starts: tuple[dict, dict]) -> None:
+    for run in two_starts:
+        for name, entry in run.items():
+            assert entry["kernel"] == pytest.approx(entry["model"], rel=1e-11, abs=1e-12), name
+    accelerations = [entry["model"] for entry in two_starts[1].values()]
+    assert len({round(a, 9) for a in accelerations}) >= 3  # the laws do differ here, so a shared kernel would show
+
+
+def test_the_second_start_loads_every_kernel_from_the_cache(two_starts: tuple[dict, dict]) -> None:
+    cold, warm = two_starts
+    assert all(entry["cache_hits"] == 0 for entry in cold.values())
+    assert all(entry["cache_hits"] >= 1 for entry in warm.values())
