@@ -1,3 +1,3 @@
 """viscospring: a sphere on a spring in a viscous fluid, solved several ways side by side."""
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"

@@ -9,6 +9,7 @@ import math
 import re
 from typing import Any
 
+import numpy as np
 import pytest
 
 from app.model.drag.base import number
@@ -246,3 +247,69 @@ def test_output_is_bounded(client) -> None:
     assert response.status_code == 200
     assert len(response.content) < 5_000_000
     assert len(strict_json(response.text)["t_s"]) == bounds.MAX_POINTS_MAX + 1
+
+
+@pytest.mark.parametrize(
+    ("path", "body", "field", "allowed"),
+    [
+        ("/convergence", {"mass_kg": 0.0}, "mass_kg", "allowed: 1e-06 <= mass_kg <= 1000"),
+        ("/convergence", {"time_steps_s": [0.01, 20.0]}, "time_steps_s", "allowed: 1e-07 <= time_steps_s[i] <= 10"),
+        ("/convergence", {"tolerances": [1e-3, 1.0]}, "tolerances", "allowed: 1e-12 <= tolerances[i] <= 0.1"),
+        ("/compare-fluids", {"radius_m": 2.0}, "radius_m", "allowed: 1e-06 <= radius_m <= 1"),
+        ("/compare-fluids", {"duration_s": 0.0}, "duration_s", "allowed: 0.001 <= duration_s <= 10000"),
+        ("/critical-damping", {"spring_constant_n_per_m": -1.0}, "spring_constant_n_per_m", "allowed: 0.0001 <= spring_constant_n_per_m"),
+        ("/compare-fluids", {"fluids": ["water", "lava"]}, "fluids", "GET /fluids"),
+        ("/convergence", {"methods": ["rk4", "exact"]}, "methods", "GET /catalogue"),
+    ],
+)
+def test_every_endpoint_names_the_field_and_its_range(client, path: str, body: dict[str, Any], field: str, allowed: str) -> None:
+    response = client.post(path, json=body)
+    assert response.status_code == 422, response.text[:300]
+    item = strict_json(response.text)["detail"][0]
+    assert item["loc"][:2] == ["body", field]
+    assert item["msg"].startswith(f"{field}: ")
+    assert allowed in item["msg"], item["msg"]
+
+
+def test_every_response_says_which_version_answered(client) -> None:
+    from app import __version__
+
+    for method, path in (("GET", "/healthz"), ("GET", "/fluids/lava"), ("GET", "/simulate?mass_kg=-1"), ("GET", "/"), ("GET", "/docs")):
+        response = client.request(method, path)
+        assert response.headers["x-viscospring-version"] == __version__, path
+    assert strict_json(client.get("/healthz").text)["version"] == __version__
+
+
+def test_a_simulation_names_its_laws_and_models_with_references(client) -> None:
+    body = strict_json(client.get("/simulate?fluid=glycerin&drag=quadratic&added_mass=true&methods=rk4,reference").text)
+    models = {model["role"]: model for model in body["system"]["models"]}
+    assert models["drag_law"]["name"] == "quadratic"
+    assert "White" in models["drag_law"]["reference"]
+    assert models["added_mass"]["name"] == "potential_flow"
+    assert models["truth"]["name"] == "reference"
+    assert models["fluid_properties"]["reference"] == TABLE["glycerin"].source
+
+
+def test_the_critical_damping_preset_damps_critically(client) -> None:
+    preset = strict_json(client.post("/critical-damping", json={"mass_kg": 0.3, "radius_m": 0.02, "added_mass": True}).text)
+    assert preset["fields"]["fluid"] == "custom"
+    assert preset["fields"]["drag"] == "stokes"
+    run = strict_json(
+        client.post("/simulate", json={"mass_kg": 0.3, "radius_m": 0.02, "added_mass": True, **preset["fields"], "max_points": 4}).text
+    )
+    assert run["system"]["regime"] == "critically_damped"
+    assert run["system"]["damping_ratio"] == pytest.approx(1.0, abs=1e-9)
+    refused = client.post("/critical-damping", json={"mass_kg": 1000.0, "spring_constant_n_per_m": 1e6, "radius_m": 1e-6})
+    assert refused.status_code == 422
+    assert strict_json(refused.text)["detail"][0]["loc"] == ["body", "viscosity_pa_s"]
+
+
+def test_energy_terms_add_up_to_the_total_and_account_for_the_loss(client) -> None:
+    body = strict_json(client.get("/simulate?fluid=glycerin&methods=rk4,exact&energy_terms=true").text)
+    system = body["system"]
+    for result in body["results"].values():
+        total = np.array(result["energy_j"])
+        assert np.allclose(np.array(result["kinetic_energy_j"]) + np.array(result["potential_energy_j"]), total, rtol=1e-12, atol=0)
+        assert np.allclose(np.array(result["dissipated_energy_j"]), system["initial_energy_j"] - total, rtol=0, atol=1e-15)
+    plain = strict_json(client.get("/simulate?fluid=glycerin&methods=rk4,exact").text)
+    assert "kinetic_energy_j" not in plain["results"]["rk4"]
