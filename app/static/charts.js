@@ -2,32 +2,11 @@
 // horizontal bar chart on a logarithmic axis. Both paint their static layer once per data change or
 // resize; nothing in them moves.
 
+import { decadeLabel, decadeRange, labelStride } from "./axis.js";
 import { LayeredCanvas, drawAxisLabels } from "./canvas.js";
-import { formatNumber, superscript } from "./format.js";
+import { formatNumber } from "./format.js";
 
 const EPS = 1e-9;
-const decadeLabel = (e) => `10${superscript(e)}`;
-
-/** The decades [a, b] (powers of ten) that cover the positive finite values, at least one decade wide. */
-export function decadeRange(values) {
-  let lo = Infinity;
-  let hi = -Infinity;
-  for (const v of values) {
-    if (!(v > 0) || !Number.isFinite(v)) continue;
-    if (v < lo) lo = v;
-    if (v > hi) hi = v;
-  }
-  if (lo === Infinity) return [0, 1];
-  const a = Math.floor(Math.log10(lo) + EPS);
-  let b = Math.ceil(Math.log10(hi) - EPS);
-  if (b <= a) b = a + 1;
-  return [a, b];
-}
-
-/** Every how many decades a label fits, when `pixels` span `decades` and a label needs `room` pixels. */
-function labelStride(decades, pixels, room) {
-  return Math.max(1, Math.ceil((decades * room) / Math.max(1, pixels)));
-}
 
 /** The point markers of the diagram, one shape per method (its colour is not the only cue). */
 export const MARKERS = ["circle", "square", "triangle", "diamond", "down", "plus", "cross", "ring"];

@@ -1,41 +1,7 @@
 // Line plots drawn by hand: linear or logarithmic axes with ticks, labels and units, and a cursor.
 
+import { logTicks, niceTicks, paddedRange, tickLabel } from "./axis.js";
 import { LayeredCanvas, drawAxisLabels, sample } from "./canvas.js";
-import { formatTick, superscript } from "./format.js";
-
-const NICE = [1, 2, 2.5, 5, 10];
-
-/** About `count` round tick values covering [lo, hi]. */
-export function niceTicks(lo, hi, count) {
-  const span = hi - lo;
-  if (!(span > 0)) return { ticks: [lo], step: 1 };
-  const raw = span / Math.max(1, count);
-  const power = 10 ** Math.floor(Math.log10(raw));
-  const step = power * NICE.find((n) => n * power >= raw * 0.999);
-  const ticks = [];
-  const first = Math.ceil(lo / step - 1e-9) * step;
-  for (let v = first; v <= hi + step * 1e-9; v += step) ticks.push(Math.abs(v) < step * 1e-9 ? 0 : v);
-  return { ticks, step };
-}
-
-function paddedRange(lo, hi, log) {
-  if (!Number.isFinite(lo) || !Number.isFinite(hi)) return log ? [1e-12, 1] : [-1, 1];
-  if (log) {
-    let a = Math.floor(Math.log10(lo));
-    let b = Math.ceil(Math.log10(hi));
-    if (b - a < 1) {
-      a -= 1;
-      b += 1;
-    }
-    return [10 ** a, 10 ** b];
-  }
-  if (lo === hi) {
-    const d = lo === 0 ? 1 : Math.abs(lo) * 0.1;
-    return [lo - d, hi + d];
-  }
-  const pad = (hi - lo) * 0.05;
-  return [lo - pad, hi + pad];
-}
 
 /**
  * series: [{x: Float64Array, y: Float64Array, color, dash?: number[], width?, label, scale?: boolean}]
@@ -110,18 +76,7 @@ export class Plot extends LayeredCanvas {
   yTicks() {
     const h = this.height - this.box.top - this.box.bottom;
     const count = Math.max(2, Math.floor(h / 42));
-    if (!this.yLog) return niceTicks(this.yr[0], this.yr[1], count);
-    const a = Math.round(Math.log10(this.yr[0]));
-    const b = Math.round(Math.log10(this.yr[1]));
-    const every = Math.max(1, Math.ceil((b - a) / count));
-    const ticks = [];
-    for (let e = a; e <= b; e += every) ticks.push(10 ** e);
-    return { ticks, step: every, log: true };
-  }
-
-  tickLabel(v, step, log) {
-    if (log) return `10${superscript(Math.round(Math.log10(v)))}`;
-    return formatTick(v, step);
+    return this.yLog ? logTicks(this.yr[0], this.yr[1], count) : niceTicks(this.yr[0], this.yr[1], count);
   }
 
   draw(ctx, width, height) {
@@ -131,7 +86,7 @@ export class Plot extends LayeredCanvas {
     ctx.font = `12px ${c.font}`;
     ctx.textBaseline = "middle";
     const yt = this.yTicks();
-    const labels = yt.ticks.map((v) => this.tickLabel(v, yt.step, yt.log));
+    const labels = yt.ticks.map((v) => tickLabel(v, yt.step, yt.log));
     const widest = labels.reduce((w, s) => Math.max(w, ctx.measureText(s).width), 0);
     this.box.left = Math.ceil(widest) + 12;
     const { left, top, right, bottom } = this.box;
@@ -163,7 +118,7 @@ export class Plot extends LayeredCanvas {
       ctx.moveTo(x, top);
       ctx.lineTo(x, top + plotH);
       ctx.stroke();
-      const label = formatTick(v, xt.step);
+      const label = tickLabel(v, xt.step);
       const half = ctx.measureText(label).width / 2;
       ctx.fillText(label, Math.min(width - half - 2, Math.max(half + 2, x)), top + plotH + 5);
     }

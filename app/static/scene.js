@@ -1,9 +1,9 @@
 // The animation: a wall, a coil spring, the sphere to scale in a tinted tank, an equilibrium line
 // and a ruler. The tank, wall and ruler are drawn once; each frame draws the spring and spheres.
 
+import { niceTicks, tickLabel } from "./axis.js";
 import { LayeredCanvas, sample } from "./canvas.js";
 import { formatNumber, formatTick } from "./format.js";
-import { niceTicks } from "./plot.js";
 
 // Tints of well-known fluids [r, g, b, alpha]; other fluids get one derived from their properties.
 const TINTS = {
@@ -271,7 +271,7 @@ export class Scene extends LayeredCanvas {
     const across = L.vertical ? ["left", "middle"] : ["center", "top"];
     for (const v of ticks) {
       const x = Math.round(this.xpx(v)) + 0.5;
-      if (x > L.wallPxX + 12 && x < tankRight - 44) this.text(ctx, formatTick(v, step), x, ry + 9, ...across);
+      if (x > L.wallPxX + 12 && x < tankRight - 44) this.text(ctx, tickLabel(v, step), x, ry + 9, ...across);
     }
     ctx.fillStyle = c.ink;
     this.text(ctx, L.vertical ? "x [m] ↓" : "x [m]", tankRight, ry + 9, L.vertical ? "left" : "right", L.vertical ? "bottom" : "top");
@@ -299,7 +299,7 @@ export class Scene extends LayeredCanvas {
       ctx.fill();
       ctx.textAlign = "right";
       ctx.textBaseline = "middle";
-      ctx.fillText(`g = ${formatTick(this.run.gravity ?? 9.80665, 0.01)} m/s²`, gx - 8, 34);
+      ctx.fillText(`g = ${formatTick(this.run.gravity, 0.01)} m/s²`, gx - 8, 34);
     }
   }
 

@@ -1,0 +1,92 @@
+// Axes shared by every plot and chart: round ticks on a linear axis, decades on a logarithmic one,
+// padded ranges, and how often a label fits. Pure functions: no DOM, no canvas.
+
+import { formatTick, superscript } from "./format.js";
+
+const NICE = [1, 2, 2.5, 5, 10];
+const EPS = 1e-9;
+
+/** About `count` round tick values covering [lo, hi], `step` apart. */
+export function niceTicks(lo, hi, count) {
+  const span = hi - lo;
+  if (!(span > 0)) return { ticks: [lo], step: 1 };
+  const raw = span / Math.max(1, count);
+  const power = 10 ** Math.floor(Math.log10(raw));
+  const step = power * NICE.find((n) => n * power >= raw * 0.999);
+  const ticks = [];
+  const first = Math.ceil(lo / step - EPS) * step;
+  for (let v = first; v <= hi + step * EPS; v += step) ticks.push(Math.abs(v) < step * EPS ? 0 : v);
+  return { ticks, step };
+}
+
+/** The decades [a, b] (exponents of ten) from below `lo` to above `hi`; a power of ten is its own bound. */
+export function decades(lo, hi) {
+  return [Math.floor(Math.log10(lo) + EPS), Math.ceil(Math.log10(hi) - EPS)];
+}
+
+/** The smallest and largest positive finite values, or null when there is none. */
+export function positiveExtent(values) {
+  let lo = Infinity;
+  let hi = -Infinity;
+  for (const v of values) {
+    if (!(v > 0) || !Number.isFinite(v)) continue;
+    if (v < lo) lo = v;
+    if (v > hi) hi = v;
+  }
+  return lo === Infinity ? null : [lo, hi];
+}
+
+/** The decades [a, b] that cover the positive finite values, at least one decade wide ([0, 1] for none). */
+export function decadeRange(values) {
+  const extent = positiveExtent(values);
+  if (!extent) return [0, 1];
+  const [a, b] = decades(...extent);
+  return [a, b <= a ? a + 1 : b];
+}
+
+/**
+ * The range a plot shows for data from lo to hi: 5 % padding on a linear axis (a flat line gets ±10 %),
+ * whole decades on a logarithmic one (widened by a decade each way when the data sit inside one).
+ */
+export function paddedRange(lo, hi, log) {
+  if (!Number.isFinite(lo) || !Number.isFinite(hi)) return log ? [1e-12, 1] : [-1, 1];
+  if (log) {
+    let [a, b] = decades(lo, hi);
+    if (b - a < 1) {
+      a -= 1;
+      b += 1;
+    }
+    return [10 ** a, 10 ** b];
+  }
+  if (lo === hi) {
+    const d = lo === 0 ? 1 : Math.abs(lo) * 0.1;
+    return [lo - d, hi + d];
+  }
+  const pad = (hi - lo) * 0.05;
+  return [lo - pad, hi + pad];
+}
+
+/** Every how many decades (or ticks) a label fits, when `pixels` span `count` of them and a label needs `room` pixels. */
+export function labelStride(count, pixels, room) {
+  return Math.max(1, Math.ceil((count * room) / Math.max(1, pixels)));
+}
+
+/** Powers of ten from lo to hi (a logarithmic range), at most about `count` of them. */
+export function logTicks(lo, hi, count) {
+  const a = Math.round(Math.log10(lo));
+  const b = Math.round(Math.log10(hi));
+  const every = Math.max(1, Math.ceil((b - a) / Math.max(1, count)));
+  const ticks = [];
+  for (let e = a; e <= b; e += every) ticks.push(10 ** e);
+  return { ticks, step: every, log: true };
+}
+
+/** "10⁻³" for the exponent -3. */
+export function decadeLabel(exponent) {
+  return `10${superscript(exponent)}`;
+}
+
+/** The label of a tick: a power of ten on a logarithmic axis, else a round number `step` apart from its neighbours. */
+export function tickLabel(value, step, log = false) {
+  return log ? decadeLabel(Math.round(Math.log10(value))) : formatTick(value, step);
+}
