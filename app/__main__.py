@@ -20,11 +20,18 @@ PREBUILT_CACHE_ENV = "VISCOSPRING_PREBUILT_NUMBA_CACHE"  # a read-only directory
 def prepare_numba_cache() -> None:
     """Copy a read-only pre-built kernel cache to the writable ``NUMBA_CACHE_DIR`` (numba needs to write there).
 
-    This is how a container with a read-only root file system starts without compiling.
+    This is how a container with a read-only root file system starts without compiling. The copy is made
+    beside the target and renamed into place, so a start killed halfway never leaves half a cache.
     """
     source, target = os.environ.get(PREBUILT_CACHE_ENV), os.environ.get("NUMBA_CACHE_DIR")
-    if source and target and Path(source).is_dir() and not Path(target).exists():
-        shutil.copytree(source, target)
+    if not (source and target and Path(source).is_dir()) or Path(target).exists():
+        return
+    partial = Path(f"{target}.partial-{os.getpid()}")
+    shutil.copytree(source, partial)
+    try:
+        partial.rename(target)
+    except OSError:  # another worker process put its copy there first
+        shutil.rmtree(partial, ignore_errors=True)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -18,7 +18,7 @@ from fastapi.templating import Jinja2Templates
 from app import __version__
 from app.model.fluids import Fluid
 from app.simulation.methods import method_names
-from app.web.catalogue import CatalogueBody, catalogue
+from app.web.catalogue import CatalogueBody, CatalogueCache
 from app.web.concurrency import SimulationGate
 from app.web.errors import BusyBody, ErrorBody
 from app.web.responses import CSV_MEDIA_TYPE, FastJSONResponse
@@ -78,12 +78,20 @@ _STUDY_RESPONSES = _REFUSED | _RATE_LIMITED | _TOO_LARGE
 router = APIRouter(route_class=JsonRoute)
 
 
-def fluid_table(request: Request) -> FluidTable:
+async def fluid_table(request: Request) -> FluidTable:
     """The service's fluid table, loaded when the app was built."""
     return request.app.state.fluids
 
 
-def simulation_gate(request: Request) -> SimulationGate:
+def app_catalogue(request: Request) -> CatalogueCache:
+    """The catalogue of this app, built once (the registries do not change while it serves)."""
+    cached: CatalogueCache | None = getattr(request.app.state, "catalogue", None)
+    if cached is None:
+        cached = request.app.state.catalogue = CatalogueCache.of(request.app.state.fluids)
+    return cached
+
+
+async def simulation_gate(request: Request) -> SimulationGate:
     """The gate in front of the simulations."""
     return request.app.state.gate
 
@@ -118,13 +126,13 @@ async def compare_fluids_study(body: CompareFluidsRequest, fluids: Fluids, gate:
 
 
 @router.post("/critical-damping", response_model=CriticalDampingPreset, responses=_REFUSED | _RATE_LIMITED | _TOO_LARGE, tags=["studies"])
-def critical_damping(body: CriticalDampingRequest, fluids: Fluids) -> Response:
+async def critical_damping(body: CriticalDampingRequest, fluids: Fluids) -> Response:
     """The viscosity that critically damps this sphere under Stokes drag (zeta = 1), in a custom fluid of the same density."""
     return critical_damping_response(body, fluids)
 
 
 @router.get("/fluids", response_model=list[Fluid], responses=_RATE_LIMITED, tags=["fluids"])
-def list_fluids(fluids: Fluids) -> Response:
+async def list_fluids(fluids: Fluids) -> Response:
     """Every fluid in the table, with viscosity, density, temperature and source."""
     return FastJSONResponse([fluid.model_dump() for fluid in fluids.values()])
 
@@ -133,7 +141,9 @@ _NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": FluidNotFound}}
 
 
 @router.get("/fluids/{fluid_id}", response_model=Fluid, responses=_NOT_FOUND | _RATE_LIMITED, tags=["fluids"])
-def get_fluid(fluid_id: Annotated[str, Path(examples=["glycerin"], description="A fluid id from `/fluids`.")], fluids: Fluids) -> Response:
+async def get_fluid(
+    fluid_id: Annotated[str, Path(examples=["glycerin"], description="A fluid id from `/fluids`.")], fluids: Fluids
+) -> Response:
     """One fluid by id; an unknown id answers 404 with the valid ids."""
     fluid = fluids.get(fluid_id)
     if fluid is None:
@@ -144,27 +154,28 @@ def get_fluid(fluid_id: Annotated[str, Path(examples=["glycerin"], description="
 
 
 @router.get("/catalogue", response_model=CatalogueBody, responses=_RATE_LIMITED, tags=["service"])
-def get_catalogue(fluids: Fluids) -> Response:
+async def get_catalogue(request: Request) -> Response:
     """Drag laws, methods, regimes, presets and every request field's label, unit and bounds: what a client builds its form from."""
-    return FastJSONResponse(catalogue(fluids))
+    return Response(app_catalogue(request).encoded, media_type="application/json")
 
 
 @router.get("/healthz", response_model=Health, tags=["service"])
 @router.head("/healthz", include_in_schema=False)
-def health(fluids: Fluids) -> Response:
+async def health(fluids: Fluids) -> Response:
     """Liveness: the service answers and its fluid table is loaded."""
     return FastJSONResponse({"status": "ok", "version": __version__, "fluids": len(fluids), "methods": list(method_names())})
 
 
 @router.get("/", response_class=HTMLResponse, include_in_schema=False)
-def page(request: Request, fluids: Fluids) -> Response:
+def page(request: Request) -> Response:
     """The interactive page, its form built from the catalogue (also embedded in it as JSON)."""
-    data = catalogue(fluids)
+    cached = app_catalogue(request)
+    data = cached.data
     fields = {name: data["fields"][name] for name in data["requests"]["simulate"]}
     gravity = {preset["name"]: preset["gravity_m_per_s2"] for preset in data["gravity_presets"]}
     context = {
         "catalogue": data,
-        "catalogue_json": orjson.dumps(data).decode(),
+        "catalogue_json": cached.encoded.decode(),
         "fields": fields,
         "methods": data["methods"],
         "gravity_presets": gravity,

@@ -14,7 +14,16 @@ parameter array; nothing here knows of springs, fluids or HTTP.
 
 from app.integrators.base import EvaluationLimitError, Trajectory
 from app.integrators.compiled import ACCELERATION_SIGNATURE, Dynamics, compiled_kernels
-from app.integrators.fixed_step import BatchFinal, StepPlan, count_steps, integrate_fixed, integrate_fixed_batch, plan_steps
+from app.integrators.fixed_step import (
+    BatchFinal,
+    RunCancelledError,
+    StepPlan,
+    cancel_flag,
+    count_steps,
+    integrate_fixed,
+    integrate_fixed_batch,
+    plan_steps,
+)
 from app.integrators.methods import BDF, DOP853, LSODA, METHODS, RADAU, RK45, AdaptiveMethod, Method
 from app.integrators.stability import is_stable, largest_stable_step, step_matrix
 from app.integrators.tableau import EULER, RK4, SEMI_IMPLICIT_EULER, ButcherTableau
@@ -36,8 +45,10 @@ __all__ = [
     "Dynamics",
     "EvaluationLimitError",
     "Method",
+    "RunCancelledError",
     "StepPlan",
     "Trajectory",
+    "cancel_flag",
     "compiled_kernels",
     "count_steps",
     "integrate_fixed",

@@ -58,3 +58,30 @@ def test_the_second_start_loads_every_kernel_from_the_cache(two_starts: tuple[di
     cold, warm = two_starts
     assert all(entry["cache_hits"] == 0 for entry in cold.values())
     assert all(entry["cache_hits"] >= 1 for entry in warm.values())
+
+
+DAMAGED_START = """
+import logging, sys
+logging.basicConfig(stream=sys.stderr, level=logging.WARNING, format="%(message)s")
+from app import solver
+from app.model.drag import DRAG_LAWS
+from app.model.sphere import SphereOnSpring
+s = SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, 0.1, drag_law=DRAG_LAWS["quadratic"])
+plan = solver.plan_steps(1.0, 0.01, 10, 1e-9)
+print(solver.integrate_fixed(solver.RK4, s.dynamics, s.acceleration_parameters, 0.1, 0.0, plan, 1e6).final_x)
+"""
+
+
+def test_a_damaged_cache_is_rebuilt_elsewhere_not_a_traceback(tmp_path: Path) -> None:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    first = subprocess.run([sys.executable, "-c", DAMAGED_START], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert first.returncode == 0, first.stderr[-2000:]
+    damaged = list(tmp_path.rglob("*.nbi")) + list(tmp_path.rglob("*.nbc"))
+    assert damaged
+    for path in damaged:
+        path.write_bytes(path.read_bytes()[:20])  # truncated, as a full disk or a killed copy leaves it
+    second = subprocess.run([sys.executable, "-c", DAMAGED_START], cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert second.returncode == 0, second.stderr[-2000:]
+    assert second.stdout == first.stdout
+    assert "Traceback" not in second.stderr
+    assert "is damaged" in second.stderr

@@ -19,7 +19,10 @@ from the cache.
 from __future__ import annotations
 
 import hashlib
+import logging
 import marshal
+import pickle
+import tempfile
 import threading
 import types as pytypes
 from collections.abc import Callable
@@ -29,12 +32,16 @@ from typing import Any
 
 import numba as nb
 import numpy as np
-from numba import types
+from numba import config, types
 
 ACCELERATION_SIGNATURE = types.float64(types.float64, types.float64, types.float64, types.float64[::1])
 """``a(t_s, x_m, v_m_per_s, params) -> a_m_per_s2``: the only way a problem enters."""
 
 DIGEST_CHARS = 12  # 48 bits of SHA-256: no two accelerations of one installation collide
+
+CACHE_DAMAGE = (EOFError, pickle.UnpicklingError, OSError)  # what a truncated or unreadable cache file raises on load
+NO_LOCATOR = "no locator available"  # numba's words when no cache directory is writable
+log = logging.getLogger("viscospring.kernels")
 
 AccelerationFunction = Callable[[float, float, float, np.ndarray], float]
 Kernel = Any
@@ -63,7 +70,32 @@ class Dynamics:
     @cached_property
     def compiled(self) -> Kernel:
         """The acceleration compiled for :data:`ACCELERATION_SIGNATURE` (or loaded from numba's cache)."""
-        return nb.njit(ACCELERATION_SIGNATURE, cache=True, nogil=True)(self.acceleration)
+        return jit(self.acceleration, ACCELERATION_SIGNATURE)
+
+
+def _fresh_cache_directory(reason: str) -> None:
+    """Send numba's cache to a new private directory (one line in the log says why); what was there is left alone."""
+    fresh = tempfile.mkdtemp(prefix="viscospring-numba-")
+    where = getattr(config, "CACHE_DIR", "") or "beside the sources"  # numba's config module is untyped: set at its import
+    log.warning("numba's kernel cache %s (%s); compiling into %s instead", where, reason, fresh)
+    setattr(config, "CACHE_DIR", fresh)  # noqa: B010
+
+
+def jit(function: Callable[..., Any], signature: Any) -> Kernel:
+    """``function`` compiled for ``signature`` with the on-disk cache and the GIL released.
+
+    A damaged cache file (truncated, unreadable) or a cache directory that cannot be written does
+    not stop the service: numba is pointed at a fresh directory and the kernel compiled again.
+    """
+    try:
+        return nb.njit(signature, cache=True, nogil=True)(function)
+    except CACHE_DAMAGE as exc:
+        _fresh_cache_directory(f"is damaged: {type(exc).__name__}: {exc}")
+    except RuntimeError as exc:
+        if NO_LOCATOR not in str(exc):
+            raise
+        _fresh_cache_directory("cannot be written")
+    return nb.njit(signature, cache=True, nogil=True)(function)
 
 
 def _unbound_acceleration(t: float, x: float, v: float, params: np.ndarray) -> float:
@@ -92,7 +124,7 @@ def specialise(template: Callable[..., Any], signature: Any, dynamics: Dynamics)
             copy = pytypes.FunctionType(template.__code__, namespace, name, template.__defaults__, template.__closure__)
             copy.__qualname__ = name
             copy.__doc__ = template.__doc__
-            kernel = nb.njit(signature, cache=True, nogil=True)(copy)  # on-disk cache, GIL released
+            kernel = jit(copy, signature)
             _kernels[key] = kernel
     return kernel
 

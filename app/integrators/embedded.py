@@ -25,6 +25,7 @@ from numba import types
 from app.integrators import dop853_coefficients
 from app.integrators.base import EvaluationLimitError, Trajectory
 from app.integrators.compiled import ACCELERATION, Dynamics, specialise
+from app.integrators.fixed_step import RunCancelledError, cancel_flag
 
 SAFETY = 0.9  # SciPy's safety factor on the optimal step
 MIN_FACTOR = 0.2  # SciPy's smallest allowed decrease of a step
@@ -35,6 +36,8 @@ STATUS_DONE = 0
 STATUS_EVALUATION_LIMIT = 1
 STATUS_STEP_TOO_SMALL = 2
 STATUS_NOT_FINITE = 3
+STATUS_CANCELLED = 4
+CANCEL_CHECK_STEPS = 256  # accepted steps between looks at the cancel flag (a DOP853 step is about 0.5 us)
 DENSE_QUARTIC = 0  # RK45: y = y_old + h Q p(x), Q = K^T P
 DENSE_DOP853 = 1  # DOP853: extra stages and the F-polynomial in x and 1 - x
 
@@ -168,6 +171,7 @@ LOOP_SIGNATURE = types.Tuple((types.float64, types.float64, types.int64, types.i
     types.float64[::1],
     types.float64[::1],
     types.float64[::1],
+    types.uint8[::1],
 )
 
 
@@ -193,6 +197,7 @@ def embedded_rk_loop(  # noqa: ANN201
     c_extra,
     out_x,
     out_v,
+    cancel,
 ):
     """SciPy's adaptive RK loop for ``y = [x, v]`` (a template: see :func:`integrate_embedded`).
 
@@ -236,6 +241,8 @@ def embedded_rk_loop(  # noqa: ANN201
     i_eval = 0
     n_eval = t_eval.size
     while t < t_bound:
+        if accepted % CANCEL_CHECK_STEPS == 0 and cancel[0]:
+            return y[0], y[1], accepted, rejected, evaluations, STATUS_CANCELLED
         min_step = 10.0 * abs(np.nextafter(t, np.inf) - t)
         if h_abs < min_step:
             h_abs = min_step
@@ -363,10 +370,12 @@ def integrate_embedded(
     rtol: float,
     atol: float | np.ndarray,
     max_rhs_evaluations: int,
+    cancel: np.ndarray | None = None,
 ) -> Trajectory:
     """Integrate to ``t_end`` with the compiled pair; ``t_eval`` sampled through its dense output.
 
-    Raises :class:`EvaluationLimitError` once ``max_rhs_evaluations`` would be passed.
+    Raises :class:`EvaluationLimitError` once ``max_rhs_evaluations`` would be passed, and
+    :class:`RunCancelledError` if ``cancel`` is set while it runs.
     """
     atol_x, atol_v = np.broadcast_to(np.asarray(atol, dtype=np.float64), (2,))
     t_eval = np.ascontiguousarray(t_eval, dtype=np.float64)
@@ -388,7 +397,10 @@ def integrate_embedded(
         *tableau.arrays,
         out_x,
         out_v,
+        cancel_flag() if cancel is None else cancel,
     )
+    if status == STATUS_CANCELLED:
+        raise RunCancelledError(name)
     if status == STATUS_EVALUATION_LIMIT:
         raise EvaluationLimitError(name, max_rhs_evaluations)
     trajectory = Trajectory(

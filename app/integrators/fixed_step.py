@@ -19,6 +19,16 @@ from app.integrators.compiled import ACCELERATION, Dynamics, specialise
 from app.integrators.tableau import ButcherTableau
 
 BATCH_LAST_STEP_REL_TOL = 1e-12  # a final partial step shorter than this fraction of h is rounding, not a step
+CANCEL_CHECK_STEPS = 4096  # steps between looks at the cancel flag: about 0.1 ms of rk4, one cache line read
+
+
+class RunCancelledError(RuntimeError):
+    """The run was stopped from outside (its client went away) before it ended."""
+
+
+def cancel_flag() -> np.ndarray:
+    """A flag a compiled loop looks at while it runs: set ``flag[0] = 1`` from another thread to stop it."""
+    return np.zeros(1, dtype=np.uint8)
 
 
 @dataclass(frozen=True)
@@ -83,11 +93,16 @@ LOOP_SIGNATURE = types.Tuple((types.float64, types.float64, types.int64))(
     *_TABLEAU_TYPES,
     types.float64[::1],
     types.float64[::1],
+    types.uint8[::1],
 )
 
 
-def fixed_step_loop(params, x0, v0, h, n_full, h_last, stride, blowup, a, b, b_pos, c, evaluated, out_x, out_v):  # noqa: ANN201
-    """Run the tableau; keep every ``stride``-th state in ``out_x``/``out_v``. Returns ``(x, v, diverged_at_step or 0)``."""
+def fixed_step_loop(params, x0, v0, h, n_full, h_last, stride, blowup, a, b, b_pos, c, evaluated, out_x, out_v, cancel):  # noqa: ANN201
+    """Run the tableau; keep every ``stride``-th state in ``out_x``/``out_v``.
+
+    Returns ``(x, v, diverged_at_step)``: 0 when the run ended, -1 when ``cancel[0]`` was set (checked
+    every :data:`CANCEL_CHECK_STEPS` steps).
+    """
     s = b.size
     stage_v = np.empty(s)
     stage_a = np.zeros(s)
@@ -97,6 +112,8 @@ def fixed_step_loop(params, x0, v0, h, n_full, h_last, stride, blowup, a, b, b_p
     out_x[0] = x
     out_v[0] = v
     for n in range(n_steps):
+        if n % CANCEL_CHECK_STEPS == 0 and cancel[0]:
+            return x, v, -1
         t = n * h
         step = h if n < n_full else h_last
         for i in range(s):
@@ -134,10 +151,11 @@ BATCH_SIGNATURE = types.void(
     types.float64,
     *_TABLEAU_TYPES,
     types.float64[:, ::1],
+    types.uint8[::1],
 )
 
 
-def fixed_step_batch(params, x0, v0, t_end, h, blowup, a, b, b_pos, c, evaluated, out):  # noqa: ANN201
+def fixed_step_batch(params, x0, v0, t_end, h, blowup, a, b, b_pos, c, evaluated, out, cancel):  # noqa: ANN201
     """Integrate case ``i`` (parameters ``params[i]``) with steps ``h[i]`` to ``t_end``.
 
     ``out[i] = [x, v, peak |v|, diverged step or 0]``.
@@ -146,6 +164,8 @@ def fixed_step_batch(params, x0, v0, t_end, h, blowup, a, b, b_pos, c, evaluated
     stage_v = np.empty(s)
     stage_a = np.zeros(s)
     for case in range(x0.size):
+        if cancel[0]:
+            return
         p = params[case]
         step_full = h[case]
         n_full = int(t_end / step_full)
@@ -185,9 +205,19 @@ def fixed_step_batch(params, x0, v0, t_end, h, blowup, a, b, b_pos, c, evaluated
 
 
 def integrate_fixed(
-    tableau: ButcherTableau, dynamics: Dynamics, params: np.ndarray, x0: float, v0: float, plan: StepPlan, blowup: float
+    tableau: ButcherTableau,
+    dynamics: Dynamics,
+    params: np.ndarray,
+    x0: float,
+    v0: float,
+    plan: StepPlan,
+    blowup: float,
+    cancel: np.ndarray | None = None,
 ) -> Trajectory:
-    """Integrate with a fixed-step tableau on ``plan``; |x| or |v| above ``blowup`` counts as divergence."""
+    """Integrate with a fixed-step tableau on ``plan``; |x| or |v| above ``blowup`` counts as divergence.
+
+    Raises :class:`RunCancelledError` if ``cancel`` (see :func:`cancel_flag`) is set while it runs.
+    """
     out_x = np.full(plan.n_samples, np.nan)
     out_v = np.full(plan.n_samples, np.nan)
     kernel = specialise(fixed_step_loop, LOOP_SIGNATURE, dynamics)
@@ -203,7 +233,10 @@ def integrate_fixed(
         *tableau.arrays,
         out_x,
         out_v,
+        cancel_flag() if cancel is None else cancel,
     )
+    if diverged < 0:
+        raise RunCancelledError(tableau.name)
     steps = diverged or plan.n_steps
     trajectory = Trajectory(
         method=tableau.name,
@@ -240,8 +273,13 @@ def integrate_fixed_batch(
     t_end: float,
     h: np.ndarray,
     blowup: float,
+    cancel: np.ndarray | None = None,
 ) -> BatchFinal:
-    """Integrate each row of ``params`` from ``(x0[i], v0[i])`` with its own step ``h[i]`` to ``t_end``, in one compiled call."""
+    """Integrate each row of ``params`` from ``(x0[i], v0[i])`` with its own step ``h[i]`` to ``t_end``, in one compiled call.
+
+    Raises :class:`RunCancelledError` if ``cancel`` is set while it runs.
+    """
+    flag = cancel_flag() if cancel is None else cancel
     out = np.zeros((len(x0), 4))
     kernel = specialise(fixed_step_batch, BATCH_SIGNATURE, dynamics)
     kernel(
@@ -253,6 +291,9 @@ def integrate_fixed_batch(
         blowup,
         *tableau.arrays,
         out,
+        flag,
     )
+    if flag[0]:
+        raise RunCancelledError("batch")
     diverged = out[:, 3] > 0
     return BatchFinal(np.where(diverged, np.nan, out[:, 0]), np.where(diverged, np.nan, out[:, 1]), out[:, 2])

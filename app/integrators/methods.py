@@ -53,9 +53,10 @@ class AdaptiveMethod:
         rtol: float,
         atol: float | np.ndarray,
         max_rhs_evaluations: int,
+        cancel: np.ndarray | None = None,
     ) -> Trajectory:
-        """Integrate to ``t_end``, sampled on ``t_eval``; raises ``EvaluationLimitError`` past the allowance."""
-        args = (dynamics, params, x0, v0, t_end, t_eval, rtol, atol, max_rhs_evaluations)
+        """Integrate to ``t_end`` sampled on ``t_eval``; ``EvaluationLimitError`` past the allowance, ``RunCancelledError`` if told."""
+        args = (dynamics, params, x0, v0, t_end, t_eval, rtol, atol, max_rhs_evaluations, cancel)
         if self.tableau is not None:
             return integrate_embedded(self.name, self.tableau, *args)
         return integrate_scipy(self.name, self.scipy_name, *args)

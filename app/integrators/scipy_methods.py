@@ -7,6 +7,7 @@ from scipy.integrate import solve_ivp
 
 from app.integrators.base import EvaluationLimitError, Trajectory
 from app.integrators.compiled import Dynamics
+from app.integrators.fixed_step import RunCancelledError, cancel_flag
 
 
 def integrate_scipy(
@@ -21,14 +22,17 @@ def integrate_scipy(
     rtol: float,
     atol: float | np.ndarray,
     max_rhs_evaluations: int,
+    cancel: np.ndarray | None = None,
 ) -> Trajectory:
     """Integrate with :func:`scipy.integrate.solve_ivp` (``f(t, y) = [v, a(t, x, v)]``); ``t_eval`` from its dense output.
 
     Raises :class:`EvaluationLimitError` once ``max_rhs_evaluations`` is passed; a failure of the
     method itself (e.g. LSODA on an extremely stiff system) is reported in the trajectory, not raised.
+    Raises :class:`RunCancelledError` if ``cancel`` is set while it runs.
     """
     acceleration = dynamics.compiled
     p = np.ascontiguousarray(params, dtype=np.float64)
+    flag = cancel_flag() if cancel is None else cancel
     count = 0
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
@@ -36,6 +40,8 @@ def integrate_scipy(
         count += 1
         if count > max_rhs_evaluations:
             raise EvaluationLimitError(name, max_rhs_evaluations)
+        if flag[0]:
+            raise RunCancelledError(name)
         return np.array([y[1], acceleration(t, y[0], y[1], p)])
 
     sol = solve_ivp(rhs, (0.0, t_end), [x0, v0], method=scipy_name, rtol=rtol, atol=atol, dense_output=True)

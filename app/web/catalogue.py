@@ -8,8 +8,10 @@ models when asked, so the page holds no label or formula of its own and cannot d
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
+import orjson
 from pydantic import BaseModel, Field
 
 from app import __version__
@@ -155,3 +157,17 @@ def catalogue(fluids: dict[str, Fluid]) -> dict[str, Any]:
         ],
         "custom_fluid": CUSTOM_FLUID,
     }
+
+
+@dataclass(frozen=True)
+class CatalogueCache:
+    """One app's catalogue, as data and as encoded JSON, built once: the registries do not change while it serves."""
+
+    data: dict[str, Any]
+    encoded: bytes
+
+    @classmethod
+    def of(cls, fluids: dict[str, Fluid]) -> CatalogueCache:
+        """Build the catalogue of a service with this fluid table."""
+        data = catalogue(fluids)
+        return cls(data, orjson.dumps(data))
