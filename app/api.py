@@ -170,16 +170,7 @@ async def health(fluids: Fluids) -> Response:
 def page(request: Request) -> Response:
     """The interactive page, its form built from the catalogue (also embedded in it as JSON)."""
     cached = app_catalogue(request)
-    data = cached.data
-    fields = {name: data["fields"][name] for name in data["requests"]["simulate"]}
-    gravity = {preset["name"]: preset["gravity_m_per_s2"] for preset in data["gravity_presets"]}
-    context = {
-        "catalogue": data,
-        "catalogue_json": cached.encoded.decode(),
-        "fields": fields,
-        "methods": data["methods"],
-        "gravity_presets": gravity,
-    }
+    context = {"catalogue": cached.data, "catalogue_json": cached.encoded.decode()}
     return TEMPLATES.TemplateResponse(request, "index.html", context)
 
 

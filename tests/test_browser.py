@@ -201,6 +201,26 @@ def _api(server: str, params: dict[str, Any] | str) -> dict[str, Any]:
     return response.json()
 
 
+def _catalogue(server: str) -> dict[str, Any]:
+    response = httpx.get(f"{server}/catalogue", timeout=30)
+    assert response.status_code == 200, response.text
+    return response.json()
+
+
+def _assert_nothing_inline(server: str, page: Any) -> None:
+    """No inline style, script or handler in the served markup; in the live DOM, styles only as CSSOM custom properties."""
+    html = httpx.get(f"{server}/", timeout=30).text
+    assert not re.search(r"\sstyle=|<style|\son[a-z]+=", html)
+    # The one script without a src is the catalogue, a JSON data block (not executable, so the CSP allows it).
+    assert not re.search(r"<script(?![^>]*\b(?:src=|type=\"application/json\"))", html)
+    assert len(re.findall(r"<script\b", html)) == 2
+    styled = page.evaluate(
+        """() => [...document.querySelectorAll('[style]')].flatMap((el) => [...el.style]).filter((p) => !p.startsWith('--'))"""
+    )
+    assert styled == [], "the scripts set only custom properties (colours) through the CSSOM"
+    assert not re.search(r"<style|\son[a-z]+=", page.content())
+
+
 def _format(page: Any, value: float | None, digits: int = 6) -> str:
     """The page's own number formatting, applied to a value from the API."""
     return page.evaluate("async ([v, d]) => (await import('/static/format.js')).formatNumber(v, d)", [value, digits])
@@ -430,8 +450,12 @@ def test_csv_and_json_downloads_of_the_current_run(open_page, server):
     with page.expect_download() as json_download:
         page.click("#download-json")
     data = json.loads(Path(json_download.value.path()).read_text())
-    expected = _api(server, page.evaluate("location.search.slice(1)"))
+    # The answer on screen: the share link's query and the energy terms the page asks for besides.
+    search = page.evaluate("location.search.slice(1)")
+    assert "energy_terms" not in search
+    expected = _api(server, f"{search}&energy_terms=true")
     assert data == expected
+    assert "kinetic_energy_j" in data["results"]["euler"]
     assert list(data["results"]) == ["euler", "rk4", "exact"]
 
 
@@ -444,11 +468,23 @@ def test_critically_damped_preset_sets_zeta_to_one(open_page):
     page = w.page
     page.fill("#mass_kg", "0.8")
     page.fill("#radius_m", "0.03")
-    page.click('[data-preset="critical"]')
+    with page.expect_response("**/critical-damping") as answer:
+        page.click('[data-preset="critical"]')
     w.wait_run(2)
+    # The service computes the preset from the form's sphere and fluid, sent as strictly typed JSON.
+    sent = answer.value.request.post_data_json
+    assert sent["mass_kg"] == 0.8
+    assert sent["radius_m"] == 0.03
+    assert sent["spring_constant_n_per_m"] == 10
+    assert sent["added_mass"] is False
+    assert sent["fluid"] == "water"
+    assert "gravity_m_per_s2" not in sent  # hidden: horizontal
+    preset = answer.value.json()
+    assert preset["damping_ratio"] == pytest.approx(1)
     expect(page.locator("#fluid")).to_have_value("custom")
     expect(page.locator("#viscosity_pa_s")).to_be_visible()
     eta = float(page.input_value("#viscosity_pa_s"))
+    assert eta == preset["fields"]["viscosity_pa_s"]
     assert eta == pytest.approx(2 * math.sqrt(10.0 * 0.8) / (6 * math.pi * 0.03), rel=1e-12)
     assert float(page.input_value("#density_kg_m3")) == pytest.approx(998.21)  # water's, the fluid before
     zeta = page.locator('#system [data-key="zeta"]')
@@ -459,7 +495,7 @@ def test_critically_damped_preset_sets_zeta_to_one(open_page):
 
 
 @pytest.mark.browser
-def test_every_method_and_every_plot_run_without_errors_under_the_csp(open_page):
+def test_every_method_and_every_plot_run_without_errors_under_the_csp(open_page, server):
     from playwright.sync_api import expect
 
     w = open_page("/?fluid=glycerin&methods=euler,semi_implicit_euler,rk4,rk45,dop853,radau,bdf,lsoda,exact&time_step_s=0.5")
@@ -480,10 +516,7 @@ def test_every_method_and_every_plot_run_without_errors_under_the_csp(open_page)
     page.click("#play")
     page.wait_for_function("() => Number(document.getElementById('clock').dataset.time) > 0.2")
     page.click("#play")
-    # Nothing inline in the markup.
-    html = page.content()
-    assert not re.search(r"\sstyle=|<style|\son[a-z]+=", html)
-    assert not re.search(r"<script(?![^>]*\bsrc=)", html)
+    _assert_nothing_inline(server, page)
 
 
 @pytest.mark.browser
@@ -749,7 +782,7 @@ def test_fluid_comparison_sorts_by_damping_ratio_and_picks_a_fluid(open_page, se
 
 
 @pytest.mark.browser
-def test_studies_fit_a_phone_under_the_csp_with_every_control_labelled(open_page):
+def test_studies_fit_a_phone_under_the_csp_with_every_control_labelled(open_page, server):
     from playwright.sync_api import expect
 
     w = open_page("/?fluid=glycerin&drag=quadratic&methods=euler,rk45,reference", viewport=PHONE)
@@ -775,5 +808,142 @@ def test_studies_fit_a_phone_under_the_csp_with_every_control_labelled(open_page
             .map((el) => el.outerHTML)"""
     )
     assert unlabelled == []
-    html = page.content()
-    assert not re.search(r"\sstyle=|<style|\son[a-z]+=", html)
+    _assert_nothing_inline(server, page)
+
+
+# ---------------------------------------------------------------- the catalogue
+
+
+@pytest.mark.browser
+def test_labels_colours_and_presets_come_from_the_catalogue(open_page, server):
+    from playwright.sync_api import expect
+
+    w = open_page()
+    w.wait_run(1)
+    page = w.page
+    catalogue = _catalogue(server)
+    # The page reads the same catalogue from its JSON data block.
+    assert page.evaluate("JSON.parse(document.getElementById('catalogue').textContent)") == catalogue
+    laws = {law["name"]: law for law in catalogue["drag_laws"]}
+    options = page.eval_on_selector_all("#drag option", "els => els.map((o) => [o.value, o.textContent.trim()])")
+    assert options == [[name, laws[name]["label"]] for name in catalogue["fields"]["drag"]["choices"]]
+    orientations = page.eval_on_selector_all("#orientation option", "els => els.map((o) => [o.value, o.textContent.trim()])")
+    assert orientations == [[o["name"], o["label"]] for o in catalogue["orientations"]]
+    gravity = page.eval_on_selector_all(".gravity-presets button", "els => els.map((b) => [b.dataset.gravity, b.textContent])")
+    assert [float(g) for g, _ in gravity] == [p["gravity_m_per_s2"] for p in catalogue["gravity_presets"]]
+    assert all(text.startswith(p["label"]) for (_, text), p in zip(gravity, catalogue["gravity_presets"], strict=True))
+    presets = page.eval_on_selector_all("[data-preset]", "els => els.map((b) => [b.dataset.preset, b.textContent])")
+    assert presets == [[p["name"], p["label"]] for p in catalogue["presets"]]
+    # Every field's label, symbol and unit, and its bounds.
+    for name in ("mass_kg", "spring_constant_n_per_m", "time_step_s", "rtol"):
+        spec = catalogue["fields"][name]
+        label = page.locator(f'label[for="{name}"]')
+        expect(label).to_contain_text(spec["label"])
+        expect(label).to_contain_text(f"[{spec['unit']}]")
+        expect(label.locator("var")).to_have_text(spec["symbol"])
+        assert page.get_attribute(f"#{name}", "data-minimum") == str(spec["minimum"])
+    # The energy terms are the page's own request, not a field of the form.
+    expect(page.locator("#energy_terms")).to_have_count(0)
+    # Method colours and kind labels, on the form's list and the result boxes.
+    methods = {m["name"]: m for m in catalogue["methods"]}
+    swatches = page.eval_on_selector_all(
+        ".method-list [data-swatch]", "els => els.map((s) => [s.dataset.swatch, getComputedStyle(s).getPropertyValue('--swatch').trim()])"
+    )
+    assert swatches == [[m["name"], m["colour"]] for m in catalogue["methods"]]
+    for name in ("rk4", "rk45", "exact"):
+        expect(page.locator(f'#finals [data-method="{name}"] .badge')).to_have_text(methods[name]["kind_label"])
+        expect(page.locator(f'label[for="method-{name}"] .badge')).to_contain_text(methods[name]["kind_label"])
+    colour = page.evaluate("getComputedStyle(document.querySelector('#finals [data-method=\"rk45\"] .swatch')).backgroundColor")
+    hexed = "#" + "".join(f"{int(c):02x}" for c in re.findall(r"\d+", colour)[:3])
+    assert hexed == methods["rk45"]["colour"]
+    # The summary: the law's label, the regime's label, and a decay time named for what it is on both sides of critical.
+    expect(page.locator('#system [data-key="zeta"]')).to_contain_text(
+        next(r["label"] for r in catalogue["regimes"] if r["name"] == "underdamped")
+    )
+    expect(page.locator('#system [data-key="decay"]').locator("xpath=..").locator("dt")).to_have_text("Decay time")
+    expect(page.locator('#system [data-key="drag"]')).to_contain_text(f"law used: {laws['stokes']['label']}")
+
+
+@pytest.mark.browser
+def test_a_drag_law_shows_its_own_fields_and_formula_and_takes_its_truth(open_page, server):
+    from playwright.sync_api import expect
+
+    w = open_page()
+    w.wait_run(1)
+    page = w.page
+    catalogue = _catalogue(server)
+    for law in catalogue["drag_laws"]:
+        page.select_option("#drag", law["name"])
+        expect(page.locator("#drag-law .law-formula")).to_have_text(law["formula"])
+        for name in {f for other in catalogue["drag_laws"] for f in other["fields"]}:
+            if name in law["fields"]:
+                expect(page.locator(f"#{name}")).to_be_visible()
+            else:
+                expect(page.locator(f"#{name}")).to_be_hidden()
+        truth = law["truth"]
+        expect(page.locator(f"#method-{truth}")).to_be_checked()
+        if not law["exact"]:
+            expect(page.locator("#method-exact")).not_to_be_checked()
+
+
+@pytest.mark.browser
+def test_the_run_asks_for_the_energy_terms_but_the_link_does_not_carry_them(open_page, server):
+    from playwright.sync_api import expect
+
+    w = open_page("/?methods=rk4,exact&max_points=100")
+    w.wait_run(1)
+    page = w.page
+    with page.expect_request("**/simulate?*") as sent:
+        page.click("#run")
+    w.wait_run(2)
+    assert "energy_terms=true" in sent.value.url
+    for link in (
+        page.url,
+        page.input_value("#share-url"),
+        page.get_attribute("#permalink", "href"),
+        page.get_attribute("#download-csv", "href"),
+    ):
+        assert "energy_terms" not in link
+    expect(page.locator('[data-legend="energy"] li')).to_have_text(["kinetic", "potential", "dissipated", "total"])
+    # The plot shows the service's terms of the chosen method: its range is theirs, padded by 5 %.
+    answer = _api(server, f"{page.evaluate('location.search.slice(1)')}&energy_terms=true")
+    for method in ("rk4", "exact"):
+        page.select_option("#energy-method", method)
+        values = [
+            v for k in ("kinetic_energy_j", "potential_energy_j", "dissipated_energy_j", "energy_j") for v in answer["results"][method][k]
+        ]
+        lo, hi = min(values), max(values)
+        pad = (hi - lo) * 0.05
+        expect(page.locator("#plot-e")).to_have_attribute("data-series", "4")
+        shown = [float(v) for v in page.get_attribute("#plot-e", "data-y-range").split(",")]
+        assert shown == pytest.approx([lo - pad, hi + pad], rel=1e-9, abs=1e-15)
+
+
+@pytest.mark.browser
+def test_a_refused_critical_preset_is_explained_and_changes_nothing(open_page):
+    from playwright.sync_api import expect
+
+    w = open_page()
+    w.wait_run(1)
+    page = w.page
+    before = _boxes(page)
+    # A stiff spring on a tiny sphere needs a viscosity above the largest allowed: the service refuses.
+    page.fill("#spring_constant_n_per_m", "1000000")
+    page.fill("#radius_m", "0.000001")
+    with page.expect_response("**/critical-damping") as answer:
+        page.click('[data-preset="critical"]')
+    assert answer.value.status == 422
+    w.expected_error("status of 422")
+    expect(page.locator("#form-error")).to_be_visible()
+    expect(page.locator("#form-error")).to_contain_text("viscosity_pa_s")
+    expect(page.locator("#status")).to_contain_text("cannot make these values")
+    expect(page.locator("#fluid")).to_have_value("water")
+    expect(page.locator("#results")).to_have_attribute("data-run", "1")
+    assert _boxes(page) == before
+    # A field the browser refuses is marked and nothing is sent.
+    posted: list[str] = []
+    page.on("request", lambda r: "/critical-damping" in r.url and posted.append(r.url))
+    page.fill("#mass_kg", "-1")
+    page.click('[data-preset="critical"]')
+    expect(page.locator("#mass_kg-error")).to_be_visible()
+    assert posted == []

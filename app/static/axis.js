@@ -21,7 +21,8 @@ export function niceTicks(lo, hi, count) {
 
 /** The decades [a, b] (exponents of ten) from below `lo` to above `hi`; a power of ten is its own bound. */
 export function decades(lo, hi) {
-  return [Math.floor(Math.log10(lo) + EPS), Math.ceil(Math.log10(hi) - EPS)];
+  // + 0 turns a -0 (the ceiling of a small negative) into 0.
+  return [Math.floor(Math.log10(lo) + EPS) + 0, Math.ceil(Math.log10(hi) - EPS) + 0];
 }
 
 /** The smallest and largest positive finite values, or null when there is none. */

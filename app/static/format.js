@@ -29,6 +29,14 @@ export function formatNumber(value, digits = 6) {
   return `${stripZeros(mantissa)} × 10${superscript(e)}`.replace("-", MINUS);
 }
 
+/** "10⁻³" for 0.001 (any exact power of ten); other values as formatNumber gives them with `digits` digits. */
+export function formatPower(value, digits = 3) {
+  if (!(value > 0) || !Number.isFinite(value)) return formatNumber(value, digits);
+  const e = Math.round(Math.log10(value));
+  if (Math.abs(value / 10 ** e - 1) > 1e-12) return formatNumber(value, digits);
+  return `10${superscript(e)}`;
+}
+
 /** A value and its unit: "0.0731 m"; "—" alone when there is no value. */
 export function formatQuantity(value, unit, digits = 6) {
   const number = formatNumber(value, digits);

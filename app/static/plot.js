@@ -26,6 +26,8 @@ export class Plot extends LayeredCanvas {
     this.series = series;
     this.message = message;
     this.computeRanges();
+    this.canvas.dataset.series = String(series.length);
+    this.canvas.dataset.yRange = this.yr.join(",");
     this.invalidate();
   }
 

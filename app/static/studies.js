@@ -1,30 +1,15 @@
 // The two studies below the run: a work-precision diagram (POST /convergence) and the same sphere in
-// every fluid (POST /compare-fluids). The form is read and marked through the page's own functions
-// (`page`, from main.js); every number from the API reaches the DOM through textContent.
+// every fluid (POST /compare-fluids). The form is read and marked through the form's own methods
+// (`page`, a ParamsForm); the fields each study sends, its labels, colours and defaults come from the
+// catalogue; every number from the API reaches the DOM through textContent.
 
+import { postJson } from "./api.js";
 import { LogBarChart, MARKER_GLYPHS, MARKERS, WorkPrecisionPlot } from "./charts.js";
-import { el } from "./dom.js";
-import { formatCount, formatNumber } from "./format.js";
+import { el, paint, swatch } from "./dom.js";
+import { formatCount, formatNumber, formatPower } from "./format.js";
 
-// The request fields of the sphere, the spring, the drag law and the orientation (the API's SphereFields).
-const SPHERE_FIELDS = [
-  "mass_kg",
-  "radius_m",
-  "spring_constant_n_per_m",
-  "initial_position_m",
-  "initial_velocity_m_per_s",
-  "drag",
-  "drag_coefficient_cd",
-  "added_mass",
-  "orientation",
-  "gravity_m_per_s2",
-];
-const FLUID_FIELDS = ["fluid", "viscosity_pa_s", "density_kg_m3"];
-const INTEGRATOR_KINDS = ["fixed_step", "adaptive"];
-const KIND_LABELS = { fixed_step: "fixed step", adaptive: "adaptive" };
-const REGIME_LABELS = { undamped: "undamped", underdamped: "underdamped", critically_damped: "critically damped", overdamped: "overdamped" };
-const REGIMES = Object.keys(REGIME_LABELS);
-const DRAG_LABELS = { stokes: "Stokes", quadratic: "quadratic", schiller_naumann: "Schiller–Naumann", unsteady_stokes: "unsteady Stokes" };
+// Fields a study sets itself rather than reading them from the form.
+const STUDY_OWN_FIELDS = ["methods", "time_steps_s", "tolerances", "fluids"];
 
 const $ = (id) => document.getElementById(id);
 /** "Glycerin" of "Glycerin (glycerol, anhydrous)": the table and the bars are narrow; the form lists the full names. */
@@ -35,29 +20,16 @@ function setStatus(node, text, kind = "info") {
   node.dataset.kind = kind;
 }
 
-/** POST a JSON body; the status and the parsed answer (null if it is not JSON). */
-async function postJson(url, body, signal) {
-  const response = await fetch(url, {
-    method: "POST",
-    headers: { "Content-Type": "application/json", Accept: "application/json" },
-    body: JSON.stringify(body),
-    signal,
-  });
-  const text = await response.text();
-  let data = null;
-  try {
-    data = JSON.parse(text);
-  } catch {
-    data = null;
-  }
-  return { status: response.status, ok: response.ok, data };
-}
-
 /** "Glycerin, Stokes drag, m = 0.5 kg, r = 0.05 m, k = 10 N/m, T = 10 s" from a study's parameters. */
-function describeSetup(p, fluidName) {
+export function describeSetup(p, fluidName, catalogue) {
   const parts = [];
   if (fluidName) parts.push(fluidName);
-  parts.push(`${DRAG_LABELS[p.drag] ?? p.drag} drag${p.drag === "quadratic" ? ` (C_d = ${formatNumber(p.drag_coefficient_cd, 3)})` : ""}`);
+  // The law's own fields (a drag coefficient) by their symbols.
+  const own = catalogue
+    .fieldsOfLaw(p.drag)
+    .filter((name) => p[name] !== undefined)
+    .map((name) => `${catalogue.field(name)?.symbol || name} = ${formatNumber(p[name], 3)}`);
+  parts.push(`${catalogue.dragLabel(p.drag)} drag${own.length ? ` (${own.join(", ")})` : ""}`);
   if (p.added_mass) parts.push("with added mass");
   if (p.orientation === "vertical") parts.push(`vertical, g = ${formatNumber(p.gravity_m_per_s2, 5)} m/s²`);
   parts.push(`m = ${formatNumber(p.mass_kg)} kg`, `r = ${formatNumber(p.radius_m)} m`, `k = ${formatNumber(p.spring_constant_n_per_m)} N/m`);
@@ -141,19 +113,23 @@ class Study {
 
 // ---------------------------------------------------------------- the work-precision study
 
-function accuracyStudy(page, colors) {
+function accuracyStudy(page, colors, catalogue) {
+  const studies = catalogue.studies;
   const plot = new WorkPrecisionPlot($("plot-wp"), {
     xLabel: "right-hand-side evaluations",
     yLabel: "max |x − x_true| [m]",
     colors,
   });
   plot.onResize = () => plot.present();
-  const markerOf = (name) => MARKERS[Math.max(0, page.methodOrder.indexOf(name)) % MARKERS.length];
+  const markerOf = (name) => MARKERS[Math.max(0, catalogue.methodNames.indexOf(name)) % MARKERS.length];
+  const tolerances = studies.default_tolerances;
+  $("accuracy-tolerances").textContent = `${formatPower(Math.max(...tolerances))} to ${formatPower(Math.min(...tolerances))}`;
 
   function read() {
-    const { errors, body } = page.readFields([...SPHERE_FIELDS, ...FLUID_FIELDS, "duration_s"]);
+    const { errors, body } = page.readFields(catalogue.request("convergence").filter((n) => !STUDY_OWN_FIELDS.includes(n)));
     page.clearFieldError("methods");
-    const methods = page.checkedMethods().filter((m) => INTEGRATOR_KINDS.includes(m.kind)).map((m) => m.name);
+    // Only the integrators: the truths are what they are measured against.
+    const methods = page.checkedMethods().filter((m) => !catalogue.isTruth(m.name)).map((m) => m.name);
     if (!methods.length) errors.push(["methods", "methods: tick at least one integrator to study (the exact and reference solutions are the truth)"]);
     body.methods = methods;
     return { errors, body };
@@ -161,9 +137,9 @@ function accuracyStudy(page, colors) {
 
   function legendItem(name, diverged) {
     const li = el("li");
-    const line = el("span", `swatch m-${name}`);
-    line.setAttribute("aria-hidden", "true");
-    const glyph = el("span", `glyph m-${name}`, MARKER_GLYPHS[markerOf(name)]);
+    const colour = catalogue.methodColour(name);
+    const line = swatch(colour);
+    const glyph = paint(el("span", "glyph", MARKER_GLYPHS[markerOf(name)]), colour);
     glyph.setAttribute("aria-hidden", "true");
     li.append(line, glyph, el("span", "", diverged ? `${name} (diverged at every rung)` : name));
     return li;
@@ -213,17 +189,17 @@ function accuracyStudy(page, colors) {
     const names = Object.keys(data.results);
     const exact = data.error_reference === "exact";
     $("accuracy-truth").textContent =
-      `${describeSetup(data.parameters, data.parameters.fluid?.name)}. ` +
+      `${describeSetup(data.parameters, data.parameters.fluid?.name, catalogue)}. ` +
       (exact
         ? "Errors are measured against the exact (closed-form) solution"
-        : "Errors are measured against the reference solution (DOP853 at rtol 10⁻¹²), as this drag law has no closed form") +
-      `: the largest |x − x_true| over 64 equally spaced times; amplitude scale ${formatNumber(data.amplitude_m, 3)} m.`;
+        : `Errors are measured against the reference solution (rtol ${formatPower(studies.reference_rtol)}), as this drag law has no closed form`) +
+      `: the largest |x − x_true| over ${formatCount(studies.ladder_samples)} equally spaced times; amplitude scale ${formatNumber(data.amplitude_m, 3)} m.`;
     $("accuracy").dataset.errorReference = data.error_reference;
 
     plot.setSeries(
       names.map((name) => ({
         name,
-        color: page.methodColor(name),
+        color: catalogue.methodColour(name),
         marker: markerOf(name),
         points: data.results[name].rungs.map((r) => [r.rhs_evaluations, r.diverged ? null : r.max_abs_error_m]),
       })),
@@ -244,9 +220,7 @@ function accuracyStudy(page, colors) {
         tr.dataset.method = name;
         const th = el("th");
         th.scope = "row";
-        const sw = el("span", `swatch m-${name}`);
-        sw.setAttribute("aria-hidden", "true");
-        th.append(sw, el("code", "", name));
+        th.append(swatch(catalogue.methodColour(name)), el("code", "", name));
         const errors = r.rungs.map((g) => g.max_abs_error_m).filter((e) => e !== null);
         const best = errors.length ? Math.min(...errors) : null;
         const fitted = cell("td", "num", r.fitted_order === null ? "—" : r.fitted_order.toFixed(2), r.fitted_order);
@@ -255,7 +229,7 @@ function accuracyStudy(page, colors) {
           fitted.title = r.kind === "adaptive" ? "An adaptive method has no step to fit against." : "Too few rungs in the asymptotic range to fit.";
         const order = cell("td", "num", String(r.order), r.order);
         order.dataset.field = "order";
-        tr.append(th, el("td", "", KIND_LABELS[r.kind] ?? r.kind), order, fitted, cell("td", "num", formatNumber(best, 3), best));
+        tr.append(th, el("td", "", catalogue.kindLabel(r.kind)), order, fitted, cell("td", "num", formatNumber(best, 3), best));
         return tr;
       }),
     );
@@ -283,19 +257,20 @@ function accuracyStudy(page, colors) {
 
 // ---------------------------------------------------------------- the fluid comparison
 
-const COLUMNS = [
+/** The fluid table's columns: how each cell reads and, where it differs from its value, how it sorts. */
+const columns = (catalogue) => [
   { key: "name", text: (f) => shortName(f.name), type: "text" },
   { key: "viscosity_pa_s", text: (f) => formatNumber(f.viscosity_pa_s, 3) },
   { key: "density_kg_m3", text: (f) => formatNumber(f.density_kg_m3, 5) },
   { key: "temperature_c", text: (f) => formatNumber(f.temperature_c, 4) },
   { key: "damping_ratio", text: (f) => formatNumber(f.damping_ratio, 3) },
-  { key: "regime", text: (f) => REGIME_LABELS[f.regime] ?? f.regime, type: "text", rank: (f) => REGIMES.indexOf(f.regime) },
+  { key: "regime", text: (f) => catalogue.regimeLabel(f.regime), type: "text", rank: (f) => catalogue.regimeRank(f.regime) },
   { key: "decay_time_s", text: (f) => (f.decay_time_s === null ? "∞" : formatNumber(f.decay_time_s, 4)), rank: (f) => f.decay_time_s ?? Infinity },
   { key: "max_reynolds_number", text: (f) => formatNumber(f.max_reynolds_number, 3) },
   {
     key: "valid_drag_law",
     type: "text",
-    text: (f) => (f.valid_drag_law ? DRAG_LABELS[f.valid_drag_law] ?? f.valid_drag_law : f.max_reynolds_number === null ? "—" : "none (drag crisis)"),
+    text: (f) => (f.valid_drag_law ? catalogue.dragLabel(f.valid_drag_law) : f.max_reynolds_number === null ? "—" : "none (drag crisis)"),
   },
   { key: "final_position_m", text: (f) => formatNumber(f.final_position_m, 3) },
 ];
@@ -308,15 +283,17 @@ function compare(a, b, dir) {
   return dir * order;
 }
 
-function comparisonStudy(page, colors) {
+function comparisonStudy(page, colors, catalogue) {
+  const COLUMNS = columns(catalogue);
   const table = $("fluid-table");
   const tbody = table.tBodies[0];
   const headers = [...table.tHead.querySelectorAll("th[data-key]")];
-  const regimeColor = (regime) => colors.read(`--regime-${regime}`, colors.accent);
+  const regimeColor = (regime) => catalogue.regimeColour(regime);
+  const critical = catalogue.regimeLabel("critically_damped");
   const chart = new LogBarChart($("plot-zeta"), {
     axisLabel: "damping ratio ζ [1], log scale",
     reference: 1,
-    referenceLabel: "critical",
+    referenceLabel: critical,
     colors,
   });
   chart.onResize = () => chart.present();
@@ -325,7 +302,7 @@ function comparisonStudy(page, colors) {
   let chosen = null;
 
   function read() {
-    return page.readFields([...SPHERE_FIELDS, "duration_s"]);
+    return page.readFields(catalogue.request("compare_fluids").filter((n) => !STUDY_OWN_FIELDS.includes(n)));
   }
 
   function ordered() {
@@ -369,7 +346,7 @@ function comparisonStudy(page, colors) {
 
   function render(data) {
     rows = data.fluids;
-    $("comparison-setup").textContent = `${describeSetup(data.parameters)}; in ${rows.length} fluids.`;
+    $("comparison-setup").textContent = `${describeSetup(data.parameters, "", catalogue)}; in ${rows.length} fluids.`;
     const warnings = data.warnings ?? [];
     $("comparison-warning-list").replaceChildren(...warnings.map((w) => el("li", "", w)));
     $("comparison-warnings").hidden = warnings.length === 0;
@@ -389,33 +366,32 @@ function comparisonStudy(page, colors) {
             button.setAttribute("aria-label", `Use ${f.name} in the form`);
             node.append(button);
           }
-          if (c.key === "regime") node.classList.add(`regime-${f.regime}`);
+          if (c.key === "regime") {
+            node.classList.add("regime", `regime-${f.regime}`);
+            paint(node, regimeColor(f.regime));
+          }
           tr.append(node);
         });
         return tr;
       }),
     );
-    const present = REGIMES.filter((r) => rows.some((f) => f.regime === r));
+    const present = catalogue.regimes.map((r) => r.name).filter((r) => rows.some((f) => f.regime === r));
     document.querySelector('[data-legend="regimes"]').replaceChildren(
       ...present.map((r) => {
         const li = el("li");
-        const sw = el("span", `swatch regime-swatch regime-${r}`);
-        sw.setAttribute("aria-hidden", "true");
-        li.append(sw, el("span", "", REGIME_LABELS[r]));
+        li.append(swatch(regimeColor(r), "regime-swatch"), el("span", "", catalogue.regimeLabel(r)));
         return li;
       }),
       (() => {
         const li = el("li");
-        const sw = el("span", "swatch dashed critical-swatch");
-        sw.setAttribute("aria-hidden", "true");
-        li.append(sw, el("span", "", "critical damping, ζ = 1"));
+        li.append(swatch(colors.reference, "dashed"), el("span", "", `${critical}, ζ = 1`));
         return li;
       })(),
     );
     chart.measure();
     showOrder();
     markChosen(page.currentFluid());
-    const counts = present.map((r) => `${rows.filter((f) => f.regime === r).length} ${REGIME_LABELS[r]}`).join(", ");
+    const counts = present.map((r) => `${rows.filter((f) => f.regime === r).length} ${catalogue.regimeLabel(r)}`).join(", ");
     return `Compared ${rows.length} fluids (${counts})`;
   }
 
@@ -454,14 +430,14 @@ function comparisonStudy(page, colors) {
 /**
  * Wire both studies. `page` gives: readFields(names) -> {errors, body}, showErrors([[field, message]]),
  * clearFieldError(field), apiErrors(body) -> [[field | "form", message]], checkedMethods() -> [{name, kind}],
- * methodOrder, methodColor(name), selectFluid(id), currentFluid(), onFluidShown(callback).
+ * selectFluid(id), currentFluid(), onFluidShown(callback). `catalogue` is the indexed catalogue.
  */
-export function initStudies(page, theme) {
+export function initStudies(page, theme, catalogue) {
   const colors = {
     ...theme,
     accent: theme.read("--accent", "#2f54c7"),
     highlight: theme.read("--highlight", "#eef2fd"),
     reference: theme.read("--critical-line", "#b42318"),
   };
-  return { accuracy: accuracyStudy(page, colors), comparison: comparisonStudy(page, colors) };
+  return { accuracy: accuracyStudy(page, colors, catalogue), comparison: comparisonStudy(page, colors, catalogue) };
 }

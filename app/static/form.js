@@ -1,0 +1,561 @@
+// The form: its values and checks, the errors next to the fields, the fluid list, the drag law's own
+// fields, the presets, and the state a link carries. The functions above `ParamsForm` are pure (they
+// work on plain descriptions of the controls) so that they run under Node's test runner too.
+
+import { postJson, refusals } from "./api.js";
+import { requestOfEndpoint } from "./catalogue.js";
+import { formatNumber } from "./format.js";
+
+const TRUE_WORDS = ["true", "1", "yes", "on"];
+
+// ---------------------------------------------------------------- pure: checks, values, queries
+
+/** "; allowed: 1e-06 <= mass_kg <= 1000" from a field's bounds (either may be missing). */
+export function rangeText(name, minimum, maximum) {
+  const lo = minimum ?? undefined;
+  const hi = maximum ?? undefined;
+  if (lo !== undefined && hi !== undefined) return `; allowed: ${lo} <= ${name} <= ${hi}`;
+  if (lo !== undefined) return `; allowed: ${name} >= ${lo}`;
+  if (hi !== undefined) return `; allowed: ${name} <= ${hi}`;
+  return "";
+}
+
+/**
+ * The browser-side check of one number field, with the API's bounds; null when valid.
+ * control: {name, value (text), minimum?, maximum? (text, as the data attributes hold them), type?, unit?, badInput?}
+ */
+export function checkNumber(control) {
+  const { name, minimum, maximum } = control;
+  const text = String(control.value ?? "").trim();
+  const unit = control.unit && control.unit !== "1" && control.unit !== "count" ? ` ${control.unit}` : "";
+  const range = rangeText(name, minimum, maximum);
+  if (control.badInput) return `${name}: not a number${range}`;
+  if (text === "") return `${name}: a value is required${range}`;
+  const value = Number(text);
+  if (!Number.isFinite(value)) return `${name}: not a finite number${range}`;
+  if (control.type === "integer" && !Number.isInteger(value)) return `${name}: must be a whole number${range}`;
+  if (minimum !== undefined && minimum !== null && value < Number(minimum)) return `${name}: must be at least ${minimum}${unit}${range}`;
+  if (maximum !== undefined && maximum !== null && value > Number(maximum)) return `${name}: must be at most ${maximum}${unit}${range}`;
+  return null;
+}
+
+/** "a=1&methods=rk4,exact": values URI-encoded, the commas of a list kept readable. */
+export function toQuery(pairs) {
+  return pairs.map(([k, v]) => `${k}=${encodeURIComponent(v).replace(/%2C/gi, ",")}`).join("&");
+}
+
+/**
+ * Check the controls and read them as a query: {errors: [[field, message]], query}.
+ * controls: [{name, kind: number|boolean|choice|text|fluid|methods, value, checked?, methods?, shown, ...}];
+ * a control that is not shown is left to the API's default. `knownFluid(id)` says whether a fluid id can be run.
+ */
+export function readQuery(controls, knownFluid = () => true) {
+  const errors = [];
+  const pairs = [];
+  for (const c of controls) {
+    if (!c.shown) continue;
+    switch (c.kind) {
+      case "number": {
+        const problem = checkNumber(c);
+        if (problem) errors.push([c.name, problem]);
+        pairs.push([c.name, String(c.value).trim()]);
+        break;
+      }
+      case "boolean":
+        pairs.push([c.name, c.checked ? "true" : "false"]);
+        break;
+      case "fluid":
+        if (!knownFluid(c.value)) errors.push([c.name, "fluid: choose a fluid from the list"]);
+        pairs.push([c.name, c.value]);
+        break;
+      case "methods":
+        if (!c.methods.length) errors.push([c.name, "methods: tick at least one method"]);
+        pairs.push([c.name, c.methods.join(",")]);
+        break;
+      default:
+        pairs.push([c.name, c.value]);
+    }
+  }
+  return { errors, query: toQuery(pairs) };
+}
+
+/**
+ * The typed values of the named controls that are shown, checked as for a run: {errors, body} for a JSON request
+ * (numbers as numbers, booleans as booleans). Names without a control are skipped.
+ */
+export function readBody(controls, names, knownFluid = () => true) {
+  const errors = [];
+  const body = {};
+  const byName = new Map(controls.map((c) => [c.name, c]));
+  for (const name of names) {
+    const c = byName.get(name);
+    if (!c || !c.shown) continue;
+    switch (c.kind) {
+      case "number": {
+        const problem = checkNumber(c);
+        if (problem) errors.push([name, problem]);
+        else body[name] = Number(String(c.value).trim());
+        break;
+      }
+      case "boolean":
+        body[name] = Boolean(c.checked);
+        break;
+      case "fluid":
+        if (!knownFluid(c.value)) errors.push([name, "fluid: choose a fluid from the list"]);
+        body[name] = c.value;
+        break;
+      case "methods":
+        body[name] = [...c.methods];
+        break;
+      default:
+        body[name] = c.value;
+    }
+  }
+  return { errors, body };
+}
+
+/** The methods a link asks for: every `methods` parameter, each repeated or comma-separated. */
+export function linkMethods(query) {
+  return query
+    .getAll("methods")
+    .flatMap((v) => v.split(","))
+    .map((v) => v.trim())
+    .filter(Boolean);
+}
+
+/** A boolean as a link writes it. */
+export function linkBoolean(value) {
+  return TRUE_WORDS.includes(String(value).toLowerCase());
+}
+
+/**
+ * Which truths to tick when the drag law changes: a law without a closed form cannot run the exact solution,
+ * so its truth (the reference) takes the place of any other ticked truth; a law with one goes back to its own
+ * truth when only another truth is ticked. law: {truth, exact}; checked: the ticked method names.
+ * Returns {uncheck: [...], check: [...], replaced: bool} (replaced: a truth was taken away that this law cannot run).
+ */
+export function truthChange(law, checked, truths) {
+  const none = { uncheck: [], check: [], replaced: false };
+  if (!law || !law.truth) return none;
+  const wanted = law.truth;
+  const others = truths.filter((t) => t !== wanted && checked.includes(t));
+  if (!others.length) return none;
+  if (law.exact && checked.includes(wanted)) return none;
+  return { uncheck: others, check: checked.includes(wanted) ? [] : [wanted], replaced: !law.exact };
+}
+
+// ---------------------------------------------------------------- the form in the page
+
+/** A control of the form as the pure functions above read it. */
+function describe(el) {
+  const kind = el.dataset.kind;
+  return {
+    name: el.dataset.param,
+    kind,
+    value: kind === "methods" ? "" : el.value,
+    checked: Boolean(el.checked),
+    methods: kind === "methods" ? [...el.querySelectorAll('input[name="methods"]:checked')].map((b) => b.value) : [],
+    shown: !el.closest("[hidden]"),
+    minimum: el.dataset.minimum,
+    maximum: el.dataset.maximum,
+    type: el.dataset.type,
+    unit: el.dataset.unit,
+    badInput: Boolean(el.validity?.badInput),
+  };
+}
+
+/** The fluid as the list shows it: "Water — η 0.0010016 Pa·s, ρ 998.21 kg/m³, 20 °C". */
+export function fluidOptionText(f, fields) {
+  const eta = fields?.viscosity_pa_s;
+  const rho = fields?.density_kg_m3;
+  const t = formatNumber(f.temperature_c, 4);
+  return `${f.name} — ${eta?.symbol ?? "η"} ${formatNumber(f.viscosity_pa_s, 4)} ${eta?.unit ?? "Pa·s"}, ${rho?.symbol ?? "ρ"} ${formatNumber(f.density_kg_m3, 5)} ${rho?.unit ?? "kg/m³"}, ${t} °C`;
+}
+
+/**
+ * The parameter form. `status(text, kind)` reports on the page's status line.
+ * Fields are found by their data-param; errors go into the [data-error-for] slot of their field, or #form-error.
+ */
+export class ParamsForm {
+  constructor(form, catalogue, { status }) {
+    this.form = form;
+    this.cat = catalogue;
+    this.status = status;
+    this.custom = catalogue.customFluid;
+    this.fluidSelect = this.input("fluid");
+    this.methodBoxes = [...form.querySelectorAll('input[name="methods"]')];
+    this.gravityButtons = [...form.querySelectorAll("[data-gravity]")];
+    this.formError = form.querySelector("#form-error");
+    this.fluids = [];
+    this.fluidById = new Map();
+    this.lastTableFluid = null;
+    this.fluidListeners = [];
+  }
+
+  /** Wire the form's own controls (the run and the presets are wired by the page). */
+  listen() {
+    this.form.addEventListener("input", (event) => {
+      const target = event.target;
+      if (target.name === "methods") this.clearFieldError("methods");
+      else if (target.id) this.clearFieldError(target.id);
+    });
+    this.fluidSelect.addEventListener("change", () => this.onFluidChange());
+    this.input("drag")?.addEventListener("change", () => this.onDragChange());
+    this.input("orientation")?.addEventListener("change", () => this.updateVisibility());
+    this.input("gravity_m_per_s2")?.addEventListener("input", () => this.showGravityPreset());
+    for (const button of this.gravityButtons) button.addEventListener("click", () => this.useGravityPreset(button));
+  }
+
+  // ------------------------------------------------ controls and errors
+
+  /** Every request control in form order: number, boolean, choice and text fields, the fluid and the methods. */
+  params() {
+    return [...this.form.querySelectorAll("[data-param]")];
+  }
+
+  input(name) {
+    return this.form.querySelector(`[data-param="${CSS.escape(name)}"]`);
+  }
+
+  isShown(name) {
+    const control = this.input(name);
+    return Boolean(control) && !control.closest("[hidden]");
+  }
+
+  isCustom() {
+    return this.fluidSelect.value === this.custom;
+  }
+
+  knownFluid = (id) => id === this.custom || this.fluidById.has(id);
+
+  errorSlot(field) {
+    return this.form.querySelector(`[data-error-for="${CSS.escape(field)}"]`);
+  }
+
+  setFieldError(field, message) {
+    const slot = this.errorSlot(field) ?? this.formError;
+    if (slot.textContent.includes(message)) return;
+    slot.textContent = slot.textContent ? `${slot.textContent} ${message}` : message;
+    slot.hidden = false;
+    const control = this.input(field);
+    if (control) {
+      control.setAttribute("aria-invalid", "true");
+      control.closest(".field, .methods")?.classList.add("has-error");
+    }
+  }
+
+  clearFieldError(field) {
+    const slot = this.errorSlot(field);
+    if (slot) {
+      slot.textContent = "";
+      slot.hidden = true;
+    }
+    const control = this.input(field);
+    if (control) {
+      control.removeAttribute("aria-invalid");
+      control.closest(".field, .methods")?.classList.remove("has-error");
+    }
+  }
+
+  clearErrors() {
+    for (const slot of this.form.querySelectorAll("[data-error-for]")) this.clearFieldError(slot.dataset.errorFor);
+    this.formError.textContent = "";
+    this.formError.hidden = true;
+  }
+
+  hasErrors() {
+    return Boolean(this.form.querySelector("[aria-invalid]"));
+  }
+
+  showErrors(errors) {
+    for (const [field, message] of errors) this.setFieldError(field, message);
+    const first = errors[0]?.[0];
+    const target = first === "methods" ? this.methodBoxes[0] : first ? this.input(first) : null;
+    if (target && !target.closest("[hidden]")) target.focus();
+  }
+
+  /** A 422 body as [[field, message]]: a field the form shows, else "form". */
+  apiErrors(body) {
+    return refusals(body, (field) => this.isShown(field));
+  }
+
+  // ------------------------------------------------ values
+
+  /** Check the whole form; {errors, query}. The query is the run's share state. */
+  readForm() {
+    return readQuery(this.params().map(describe), this.knownFluid);
+  }
+
+  /** The typed values of the named fields that are shown, checked as for a run; their old errors cleared. */
+  readFields(names) {
+    for (const name of names) if (this.isShown(name)) this.clearFieldError(name);
+    return readBody(this.params().map(describe), names, this.knownFluid);
+  }
+
+  /** The ticked methods with their kinds. */
+  checkedMethods() {
+    return this.methodBoxes.filter((b) => b.checked).map((b) => ({ name: b.value, kind: b.dataset.kind }));
+  }
+
+  currentFluid() {
+    return this.fluidSelect.value;
+  }
+
+  onFluidShown(listener) {
+    this.fluidListeners.push(listener);
+  }
+
+  // ------------------------------------------------ what is shown
+
+  /** Show the fields that only matter for some choices: the custom fluid's, the drag law's own, the vertical's. */
+  updateVisibility() {
+    for (const block of this.form.querySelectorAll("[data-show-when]")) {
+      const [name, value] = block.dataset.showWhen.split("=");
+      const control = this.input(name);
+      block.hidden = !control || control.value !== value;
+    }
+    const law = this.input("drag")?.value;
+    const used = this.cat.fieldsOfLaw(law);
+    for (const block of this.form.querySelectorAll("[data-law-field]")) block.hidden = !used.includes(block.dataset.lawField);
+    this.showLaw();
+    this.showGravityPreset();
+  }
+
+  /** The chosen drag law's formula and description, under the list. */
+  showLaw() {
+    const box = this.form.querySelector("#drag-law");
+    const law = this.cat.law(this.input("drag")?.value);
+    if (!box || !law) return;
+    box.querySelector(".law-formula").textContent = law.formula;
+    box.querySelector(".law-description").textContent = law.description;
+    box.title = law.reference;
+  }
+
+  showGravityPreset() {
+    const g = this.input("gravity_m_per_s2");
+    for (const button of this.gravityButtons)
+      button.setAttribute("aria-pressed", String(Boolean(g) && Number(g.value) === Number(button.dataset.gravity)));
+  }
+
+  useGravityPreset(button) {
+    this.input("gravity_m_per_s2").value = button.dataset.gravity;
+    this.clearFieldError("gravity_m_per_s2");
+    this.showGravityPreset();
+  }
+
+  // ------------------------------------------------ fluids
+
+  /** Fill the fluid list from GET /fluids (the custom fluid stays last). */
+  setFluids(fluids) {
+    this.fluids = fluids;
+    const custom = this.fluidSelect.querySelector(`option[value="${CSS.escape(this.custom)}"]`);
+    for (const f of fluids) {
+      this.fluidById.set(f.id, f);
+      const option = document.createElement("option");
+      option.value = f.id;
+      option.textContent = fluidOptionText(f, this.cat.fields);
+      this.fluidSelect.insertBefore(option, custom);
+    }
+  }
+
+  showFluidInfo() {
+    this.updateVisibility();
+    for (const listener of this.fluidListeners) listener(this.fluidSelect.value);
+    const info = this.form.querySelector("#fluid-info");
+    const summary = info.querySelector(".fluid-summary");
+    const f = this.fluidById.get(this.fluidSelect.value);
+    info.querySelector(".fluid-source").hidden = this.isCustom() || !f;
+    if (this.isCustom()) {
+      summary.textContent = "Enter the viscosity and density of the fluid below.";
+      return;
+    }
+    if (!f) {
+      summary.textContent = "";
+      return;
+    }
+    this.lastTableFluid = f;
+    const eta = this.cat.field("viscosity_pa_s");
+    const rho = this.cat.field("density_kg_m3");
+    const t = formatNumber(f.temperature_c, 4);
+    summary.textContent =
+      `${eta?.symbol ?? "η"} = ${formatNumber(f.viscosity_pa_s, 5)} ${eta?.unit ?? "Pa·s"}, ` +
+      `${rho?.symbol ?? "ρ"} = ${formatNumber(f.density_kg_m3, 5)} ${rho?.unit ?? "kg/m³"} at ${t} °C`;
+    info.querySelector(".fluid-notes").textContent = f.notes;
+    info.querySelector(".fluid-cite").textContent = `Source: ${f.source}`;
+  }
+
+  /** Take a fluid of the table into the form (as choosing it in the list would). */
+  selectFluid(id) {
+    if (!this.fluidById.has(id)) return;
+    this.fluidSelect.value = id;
+    this.onFluidChange();
+  }
+
+  onFluidChange() {
+    this.clearFieldError("fluid");
+    if (this.isCustom() && this.lastTableFluid) {
+      for (const name of ["viscosity_pa_s", "density_kg_m3"]) {
+        const control = this.input(name);
+        if (control && !control.value) control.value = String(this.lastTableFluid[name]);
+      }
+    }
+    if (!this.isCustom()) ["viscosity_pa_s", "density_kg_m3"].forEach((n) => this.clearFieldError(n));
+    this.showFluidInfo();
+  }
+
+  /** A drag law without a closed form: offer its truth (the reference solution) in place of the exact one. */
+  onDragChange() {
+    this.updateVisibility();
+    const law = this.cat.law(this.input("drag")?.value);
+    const box = (name) => this.form.querySelector(`input[name="methods"][value="${CSS.escape(name)}"]`);
+    const checked = this.methodBoxes.filter((b) => b.checked).map((b) => b.value);
+    const change = truthChange(law, checked, this.cat.truths.filter((t) => box(t)));
+    for (const name of change.uncheck) box(name).checked = false;
+    for (const name of change.check) box(name).checked = true;
+    if (change.replaced) {
+      const gone = change.uncheck.map((n) => this.cat.methodLabel(n).toLowerCase()).join(", ");
+      const used = this.cat.methodLabel(law.truth).toLowerCase();
+      this.status(`The ${law.label} law has no closed form: the ${used} solution replaces the ${gone} one.`, "info");
+    }
+  }
+
+  // ------------------------------------------------ defaults, presets, links
+
+  setDefaults() {
+    for (const el of this.params()) {
+      const kind = el.dataset.kind;
+      if (kind === "number" || kind === "text") el.value = el.dataset.default ?? "";
+      else if (kind === "boolean") el.checked = el.dataset.default === "true";
+      else if (kind === "choice") el.value = el.dataset.default;
+    }
+    const defaults = this.form.dataset.defaultMethods.split(",");
+    for (const box of this.methodBoxes) box.checked = defaults.includes(box.value);
+    this.fluidSelect.value = this.form.dataset.defaultFluid;
+    this.clearErrors();
+    this.showFluidInfo();
+  }
+
+  /** Put values into the form, by request field name (a preset's fields, or the service's answer). */
+  applyFields(fields) {
+    for (const [name, value] of Object.entries(fields)) {
+      const el = this.input(name);
+      if (!el) continue;
+      this.clearFieldError(name);
+      switch (el.dataset.kind) {
+        case "fluid":
+          if (this.knownFluid(value)) el.value = value;
+          else this.setFieldError(name, `fluid: unknown fluid id "${value}"; choose one from the list`);
+          break;
+        case "boolean":
+          el.checked = value === true;
+          break;
+        case "methods":
+          for (const box of this.methodBoxes) box.checked = value.includes(box.value);
+          break;
+        default:
+          el.value = String(value);
+      }
+    }
+    this.showFluidInfo();
+    this.onDragChange();
+  }
+
+  /**
+   * Use a preset of the catalogue: a fluid preset's fields on the defaults, or a computed preset from the service
+   * (its endpoint takes the form's fields and answers the fields to apply). True when the form is ready to run.
+   */
+  async usePreset(name) {
+    const preset = this.cat.preset(name);
+    if (!preset) return false;
+    if (!preset.endpoint) {
+      this.setDefaults();
+      this.applyFields(preset.fields ?? {});
+      return !this.hasErrors();
+    }
+    this.clearErrors();
+    const { errors, body } = this.readFields(this.cat.request(requestOfEndpoint(preset.endpoint)));
+    if (errors.length) {
+      this.showErrors(errors);
+      this.status(`${preset.label} needs valid values in the marked fields.`, "error");
+      return false;
+    }
+    this.status(`Asking the service for the ${preset.label.toLowerCase()} preset…`, "busy");
+    let answer;
+    try {
+      answer = await postJson(preset.endpoint, body);
+    } catch (error) {
+      this.status(`The ${preset.label.toLowerCase()} preset failed (${error.message}).`, "error");
+      return false;
+    }
+    if (answer.status === 422 && answer.data) {
+      const refused = this.apiErrors(answer.data);
+      this.showErrors(refused);
+      this.status(`The service cannot make these values ${preset.label.toLowerCase()}: ${refused.map(([, m]) => m).join("; ")}.`, "error");
+      return false;
+    }
+    if (!answer.ok || !answer.data?.fields) {
+      this.status(`The service answered HTTP ${answer.status} to the ${preset.label.toLowerCase()} preset.`, "error");
+      return false;
+    }
+    this.applyFields(answer.data.fields);
+    return !this.hasErrors();
+  }
+
+  /** Fill the form from a link's query; false when the query holds no field of the form. */
+  applyQuery(search) {
+    const query = new URLSearchParams(search);
+    const known = this.params().map((el) => el.dataset.param);
+    if (![...query.keys()].some((k) => known.includes(k))) return false;
+    this.setDefaults();
+    for (const el of this.params()) {
+      const name = el.dataset.param;
+      if (!query.has(name) || ["fluid", "methods"].includes(el.dataset.kind)) continue;
+      const value = query.get(name);
+      if (el.dataset.kind === "boolean") el.checked = linkBoolean(value);
+      else if (el.dataset.kind === "choice") {
+        if ([...el.options].some((o) => o.value === value)) el.value = value;
+        else this.setFieldError(name, `${name}: unknown choice "${value}" in the link`);
+      } else el.value = value;
+    }
+    const custom = query.get("fluid") === this.custom || (!query.has("fluid") && query.has("viscosity_pa_s"));
+    if (custom) this.fluidSelect.value = this.custom;
+    else if (query.has("fluid")) {
+      const id = query.get("fluid");
+      if (this.fluidById.has(id)) this.fluidSelect.value = id;
+      else this.setFieldError("fluid", `fluid: unknown fluid id "${id}" in the link; choose one from the list`);
+    }
+    if (query.has("methods")) {
+      const wanted = linkMethods(query);
+      for (const box of this.methodBoxes) box.checked = wanted.includes(box.value);
+      const unknown = wanted.filter((w) => !this.methodBoxes.some((b) => b.value === w));
+      if (unknown.length) this.setFieldError("methods", `methods: unknown method ${unknown.join(", ")} in the link`);
+    }
+    this.showFluidInfo();
+    return true;
+  }
+}
+
+// ---------------------------------------------------------------- share state
+
+/** The page's address now holds the run's query: the share field and the permalink follow it. */
+export function showShareLink(query, { field, permalink }) {
+  history.replaceState(null, "", `${location.pathname}?${query}`);
+  const url = location.href;
+  field.value = url;
+  permalink.href = url;
+}
+
+/** Copy the share link, or select it where the clipboard is not allowed. */
+export async function copyLink(field, button) {
+  const url = field.value || location.href;
+  try {
+    await navigator.clipboard.writeText(url);
+    button.textContent = "Copied";
+  } catch {
+    field.select();
+    button.textContent = "Select and copy";
+  }
+  setTimeout(() => {
+    button.textContent = "Copy link";
+  }, 2000);
+}

@@ -1,0 +1,174 @@
+// The animation clock: play, pause, step, seek and speed; each frame draws the scene's moving parts and
+// the plots' cursors over their static layers. While playing only the plots on screen follow the cursor.
+
+import { locate } from "./canvas.js";
+import { formatClock, formatNumber } from "./format.js";
+
+/** The player's speed at a slider position v (−1 to 1): 10^v times real time, and how it reads ("0.1×"). */
+export function speedOf(v) {
+  const speed = 10 ** v;
+  return { speed, text: `${speed < 1 ? speed.toFixed(2).replace(/0$/, "") : formatNumber(speed, 2)}×` };
+}
+
+/** The next sample time after t on the grid (the last one at the end). */
+export function nextSample(grid, t, loc = [0, 0]) {
+  const [i] = locate(grid, t, loc, loc[0]);
+  const last = grid.length - 1;
+  let next = grid[Math.min(i + 1, last)];
+  if (next <= t) next = grid[Math.min(i + 2, last)];
+  return next;
+}
+
+export class Player {
+  /** controls: {play, restart, step, speed, speedValue, scrub, clock, note} elements. */
+  constructor(scene, plots, controls) {
+    Object.assign(this, { scene, plots, controls });
+    this.run = null;
+    this.t = 0;
+    this.playing = false;
+    this.speed = 1;
+    this.last = 0;
+    this.raf = 0;
+    this.pending = 0;
+    this.loc = [0, 0];
+    this.clockText = "";
+    this.frameMs = 0;
+    this.frames = 0;
+    this.visible = new Set(plots);
+    this.observer = new IntersectionObserver((entries) => {
+      for (const entry of entries) {
+        const plot = plots.find((p) => p.canvas === entry.target);
+        if (entry.isIntersecting) this.visible.add(plot);
+        else this.visible.delete(plot);
+      }
+      this.draw();
+    });
+    plots.forEach((p) => this.observer.observe(p.canvas));
+    for (const layered of [scene, ...plots]) layered.onResize = () => this.draw();
+  }
+
+  listen() {
+    const c = this.controls;
+    c.play.addEventListener("click", () => (this.playing ? this.pause() : this.play()));
+    c.restart.addEventListener("click", () => {
+      const was = this.playing;
+      this.reset();
+      if (was) this.play();
+    });
+    c.step.addEventListener("click", () => this.step());
+    c.speed.addEventListener("input", () => this.speedFromSlider());
+    c.scrub.addEventListener("input", () => {
+      this.pause();
+      this.seek(Number(c.scrub.value));
+    });
+    this.speedFromSlider();
+  }
+
+  /** A new run: back to t = 0. */
+  setRun(run) {
+    this.run = run;
+    this.controls.scrub.max = String(run.duration);
+    this.reset();
+  }
+
+  reset() {
+    this.pause();
+    this.t = 0;
+    this.draw();
+  }
+
+  play() {
+    if (!this.run) return;
+    if (this.t >= this.run.duration) this.t = 0;
+    this.playing = true;
+    this.last = performance.now();
+    this.controls.play.textContent = "Pause";
+    this.controls.play.setAttribute("aria-pressed", "true");
+    cancelAnimationFrame(this.pending);
+    this.raf = requestAnimationFrame((now) => this.tick(now));
+  }
+
+  pause() {
+    this.playing = false;
+    cancelAnimationFrame(this.raf);
+    this.controls.play.textContent = "Play";
+    this.controls.play.setAttribute("aria-pressed", "false");
+  }
+
+  tick(now) {
+    if (!this.playing) return;
+    const dt = Math.min(0.25, Math.max(0, (now - this.last) / 1000));
+    this.last = now;
+    this.t += dt * this.speed;
+    if (this.t >= this.run.duration) {
+      this.t = this.run.duration;
+      this.render();
+      this.pause();
+      return;
+    }
+    this.render();
+    this.raf = requestAnimationFrame((n) => this.tick(n));
+  }
+
+  /** To the next output sample. */
+  step() {
+    if (!this.run) return;
+    this.pause();
+    this.t = Math.min(this.run.duration, nextSample(this.run.t, this.t, this.loc));
+    this.draw();
+  }
+
+  seek(t) {
+    this.t = Math.max(0, Math.min(this.run ? this.run.duration : 0, t));
+    this.draw();
+  }
+
+  speedFromSlider() {
+    const { speed, text } = speedOf(Number(this.controls.speed.value));
+    this.speed = speed;
+    this.controls.speedValue.textContent = text;
+    this.controls.speed.setAttribute("aria-valuetext", `${text} real time`);
+  }
+
+  /** Draw once on the next frame (when paused). */
+  draw() {
+    if (this.playing) return;
+    cancelAnimationFrame(this.pending);
+    this.pending = requestAnimationFrame(() => this.render());
+  }
+
+  render() {
+    const start = performance.now();
+    const run = this.run;
+    const t = this.t;
+    let i = 0;
+    let f = 0;
+    if (run) [i, f] = locate(run.t, t, this.loc, this.loc[0]);
+    let x = NaN;
+    const scene = this.scene;
+    scene.present((ctx) => {
+      x = scene.frame(ctx, i, f);
+    });
+    // While playing only the plots on screen follow the cursor; a paused redraw paints them all.
+    for (const plot of this.playing ? this.visible : this.plots) plot.present((ctx) => run && plot.cursor(ctx, t, i, f));
+    if (run) {
+      const c = this.controls;
+      const text = `t = ${formatClock(t, run.duration)} s / ${formatNumber(run.duration)} s`;
+      if (text !== this.clockText) {
+        this.clockText = text;
+        c.clock.textContent = text;
+      }
+      c.clock.dataset.time = String(t);
+      const canvas = scene.canvas;
+      canvas.dataset.time = String(t);
+      canvas.dataset.sphereXM = Number.isFinite(x) ? String(x) : "";
+      canvas.dataset.spherePx = Number.isFinite(x) ? scene.spherePx.toFixed(2) : "";
+      if (!this.playing || this.frames % 6 === 0) c.scrub.value = String(t);
+      c.note.textContent = scene.note;
+    }
+    const ms = performance.now() - start;
+    this.frames += 1;
+    this.frameMs = this.frames === 1 ? ms : this.frameMs * 0.9 + ms * 0.1;
+    if (this.frames % 30 === 0 || !this.playing) scene.canvas.dataset.frameMs = this.frameMs.toFixed(3);
+  }
+}
