@@ -15,11 +15,6 @@ export function setStatus(text, kind = "info") {
   node.dataset.kind = kind;
 }
 
-/** A method's colour key: a line, dashed for a truth. */
-export function methodSwatch(catalogue, name, dashed = catalogue.isTruth(name)) {
-  return swatch(catalogue.methodColour(name), dashed ? "dashed" : "");
-}
-
 /** Colour the swatches the template wrote ([data-swatch] holds the method's name). */
 export function paintSwatches(root, catalogue) {
   for (const node of root.querySelectorAll("[data-swatch]")) node.style.setProperty("--swatch", catalogue.methodColour(node.dataset.swatch));

@@ -20,22 +20,29 @@ function setStatus(node, text, kind = "info") {
   node.dataset.kind = kind;
 }
 
+/** "m = 0.5 kg": a field's value by the catalogue's symbol and unit (no unit for a pure number). */
+function fieldText(catalogue, name, value, digits = 6) {
+  const spec = catalogue.field(name);
+  const unit = spec?.unit && spec.unit !== "1" && spec.unit !== "count" ? ` ${spec.unit}` : "";
+  return `${spec?.symbol || name} = ${formatNumber(value, digits)}${unit}`;
+}
+
 /** "Glycerin, Stokes drag, m = 0.5 kg, r = 0.05 m, k = 10 N/m, T = 10 s" from a study's parameters. */
 export function describeSetup(p, fluidName, catalogue) {
   const parts = [];
+  const say = (name, digits) => parts.push(fieldText(catalogue, name, p[name], digits));
   if (fluidName) parts.push(fluidName);
   // The law's own fields (a drag coefficient) by their symbols.
   const own = catalogue
     .fieldsOfLaw(p.drag)
     .filter((name) => p[name] !== undefined)
-    .map((name) => `${catalogue.field(name)?.symbol || name} = ${formatNumber(p[name], 3)}`);
+    .map((name) => fieldText(catalogue, name, p[name], 3));
   parts.push(`${catalogue.dragLabel(p.drag)} drag${own.length ? ` (${own.join(", ")})` : ""}`);
   if (p.added_mass) parts.push("with added mass");
-  if (p.orientation === "vertical") parts.push(`vertical, g = ${formatNumber(p.gravity_m_per_s2, 5)} m/s²`);
-  parts.push(`m = ${formatNumber(p.mass_kg)} kg`, `r = ${formatNumber(p.radius_m)} m`, `k = ${formatNumber(p.spring_constant_n_per_m)} N/m`);
-  parts.push(`x₀ = ${formatNumber(p.initial_position_m)} m`);
-  if (p.initial_velocity_m_per_s) parts.push(`v₀ = ${formatNumber(p.initial_velocity_m_per_s)} m/s`);
-  parts.push(`T = ${formatNumber(p.duration_s)} s`);
+  if (p.orientation === "vertical") parts.push(`vertical, ${fieldText(catalogue, "gravity_m_per_s2", p.gravity_m_per_s2, 5)}`);
+  for (const name of ["mass_kg", "radius_m", "spring_constant_n_per_m", "initial_position_m"]) say(name);
+  if (p.initial_velocity_m_per_s) say("initial_velocity_m_per_s");
+  say("duration_s");
   return parts.join(", ");
 }
 
@@ -435,7 +442,6 @@ function comparisonStudy(page, colors, catalogue) {
 export function initStudies(page, theme, catalogue) {
   const colors = {
     ...theme,
-    accent: theme.read("--accent", "#2f54c7"),
     highlight: theme.read("--highlight", "#eef2fd"),
     reference: theme.read("--critical-line", "#b42318"),
   };
