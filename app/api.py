@@ -1,8 +1,9 @@
 """HTTP routes: the page, the simulation, the studies, the fluid table, the catalogue and liveness. No physics here.
 
 Each handler takes its request model as a parameter (FastAPI validates it) and the service's
-state (fluid table, simulation gate) through dependencies; the work runs in
-:mod:`app.web.runs`, behind the gate, in a worker thread.
+state (fluid table, computing) through dependencies. A computing request is priced in
+:mod:`app.web.runs` (refused with 422 if over the budget) and then queued by cost
+(:mod:`app.web.admission`) to run in a worker thread.
 """
 
 from __future__ import annotations
@@ -12,24 +13,25 @@ from typing import Annotated, Any
 
 import orjson
 from fastapi import APIRouter, Depends, Header, Path, Query, Request
-from fastapi.responses import HTMLResponse, Response
+from fastapi.responses import HTMLResponse, PlainTextResponse, Response
 from fastapi.templating import Jinja2Templates
 
 from app import __version__
 from app.model.fluids import Fluid
 from app.simulation.methods import method_names
 from app.web.catalogue import CatalogueBody, CatalogueCache
-from app.web.concurrency import SimulationGate
 from app.web.errors import BusyBody, ErrorBody
+from app.web.metrics import CONTENT_TYPE as METRICS_CONTENT_TYPE
 from app.web.responses import CSV_MEDIA_TYPE, FastJSONResponse
 from app.web.routing import JsonRoute
 from app.web.runs import (
+    Compute,
     FluidTable,
-    compare_fluids_response,
-    convergence_response,
+    compare_fluids_job,
+    convergence_job,
     critical_damping_response,
+    simulation_job,
     simulation_outcome,
-    simulation_response,
 )
 from app.web.schemas import (
     SIMULATION_EXAMPLE,
@@ -41,6 +43,7 @@ from app.web.schemas import (
     CriticalDampingRequest,
     FluidNotFound,
     Health,
+    Readiness,
     SimulationQuery,
     SimulationRequest,
     SimulationResponse,
@@ -91,38 +94,40 @@ def app_catalogue(request: Request) -> CatalogueCache:
     return cached
 
 
-async def simulation_gate(request: Request) -> SimulationGate:
-    """The gate in front of the simulations."""
-    return request.app.state.gate
+async def computing(request: Request) -> Compute:
+    """The service's limits and admission queue."""
+    return request.app.state.compute
 
 
 Fluids = Annotated[FluidTable, Depends(fluid_table)]
-Gate = Annotated[SimulationGate, Depends(simulation_gate)]
+Computing = Annotated[Compute, Depends(computing)]
 Accept = Annotated[str, Header(description="`text/csv` asks for CSV, as `format=csv` does.")]
 
 
 @router.get("/simulate", response_model=SimulationResponse, responses=_SIMULATE_RESPONSES, tags=["simulation"])
-async def simulate_get(query: Annotated[SimulationQuery, Query()], fluids: Fluids, gate: Gate, accept: Accept = "") -> Response:
+async def simulate_get(
+    query: Annotated[SimulationQuery, Query()], request: Request, fluids: Fluids, compute: Computing, accept: Accept = ""
+) -> Response:
     """Simulate the sphere on its spring, parameters as query fields (e.g. `?fluid=glycerin&methods=rk4,exact`)."""
-    return await gate.run(simulation_response, query, fluids, "query", accept)
+    return await compute.submit(request, simulation_job(query, fluids, "query", accept, compute.limits))
 
 
 @router.post("/simulate", response_model=SimulationResponse, responses=_SIMULATE_RESPONSES | _TOO_LARGE, tags=["simulation"])
-async def simulate_post(body: SimulationRequest, fluids: Fluids, gate: Gate, accept: Accept = "") -> Response:
+async def simulate_post(body: SimulationRequest, request: Request, fluids: Fluids, compute: Computing, accept: Accept = "") -> Response:
     """Simulate the sphere on its spring, parameters as a JSON body (the same fields as the GET query)."""
-    return await gate.run(simulation_response, body, fluids, "body", accept)
+    return await compute.submit(request, simulation_job(body, fluids, "body", accept, compute.limits))
 
 
 @router.post("/convergence", response_model=ConvergenceResponse, responses=_STUDY_RESPONSES, tags=["studies"])
-async def convergence_study(body: ConvergenceRequest, fluids: Fluids, gate: Gate) -> Response:
+async def convergence_study(body: ConvergenceRequest, request: Request, fluids: Fluids, compute: Computing) -> Response:
     """Work-precision study: error against work over a ladder of steps (fixed-step) and tolerances (adaptive), with fitted orders."""
-    return await gate.run(convergence_response, body, fluids)
+    return await compute.submit(request, convergence_job(body, fluids, compute.limits))
 
 
 @router.post("/compare-fluids", response_model=CompareFluidsResponse, responses=_STUDY_RESPONSES, tags=["studies"])
-async def compare_fluids_study(body: CompareFluidsRequest, fluids: Fluids, gate: Gate) -> Response:
+async def compare_fluids_study(body: CompareFluidsRequest, request: Request, fluids: Fluids, compute: Computing) -> Response:
     """The same sphere and spring in many fluids (default all), computed together in one batch."""
-    return await gate.run(compare_fluids_response, body, fluids)
+    return await compute.submit(request, compare_fluids_job(body, fluids, compute.limits))
 
 
 @router.post("/critical-damping", response_model=CriticalDampingPreset, responses=_REFUSED | _RATE_LIMITED | _TOO_LARGE, tags=["studies"])
@@ -164,6 +169,28 @@ async def get_catalogue(request: Request) -> Response:
 async def health(fluids: Fluids) -> Response:
     """Liveness: the service answers and its fluid table is loaded."""
     return FastJSONResponse({"status": "ok", "version": __version__, "fluids": len(fluids), "methods": list(method_names())})
+
+
+@router.get("/readyz", response_model=Readiness, responses={503: {"model": Readiness}}, tags=["service"])
+@router.head("/readyz", include_in_schema=False)
+async def ready(request: Request) -> Response:
+    """Readiness: 200 once every kernel is compiled and every route warmed, 503 before that and once shutdown begins."""
+    is_ready = bool(request.app.state.ready)
+    return FastJSONResponse({"ready": is_ready, "version": __version__}, status_code=200 if is_ready else 503)
+
+
+_METRICS_EXAMPLE = "# HELP viscospring_running Computing requests running now.\n# TYPE viscospring_running gauge\nviscospring_running 0.0\n"
+
+
+@router.get(
+    "/metrics",
+    response_class=PlainTextResponse,
+    responses={200: {"content": {"text/plain": {"example": _METRICS_EXAMPLE}}}},
+    tags=["service"],
+)
+async def metrics(request: Request) -> Response:
+    """Prometheus metrics of this process: requests and latencies by route, the queue, refusals by reason."""
+    return Response(request.app.state.metrics.exposition(), media_type=METRICS_CONTENT_TYPE)
 
 
 @router.get("/", response_class=HTMLResponse, include_in_schema=False)

@@ -2,16 +2,19 @@
 
 ``uvicorn --factory app.main:create_app`` serves it with settings from the environment;
 ``python -m app`` does the same with flags on top. The factory loads the fluid table (a bad table
-stops the start); the lifespan warms every kernel and route before the first request.
+stops the start); the lifespan warms every kernel and route before the service says it is ready,
+and on SIGTERM closes the compute queue (waiting work is answered 503, running work finishes).
 """
 
 from __future__ import annotations
 
+import logging
 import re
+import signal
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import anyio.to_thread
 from fastapi import FastAPI, Request, Response
@@ -19,17 +22,22 @@ from fastapi.exception_handlers import http_exception_handler
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.openapi.docs import get_swagger_ui_html
 from fastapi.openapi.utils import get_openapi
+from fastapi.routing import APIRoute
 from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp
+from uvicorn.middleware.proxy_headers import ProxyHeadersMiddleware
 
 from app import __version__, api
 from app.model.fluids import load_fluid_table
+from app.simulation.budget import WorkLimits
 from app.web import bounds
-from app.web.concurrency import SimulationGate
+from app.web.admission import Admission, AdmissionGuard
 from app.web.errors import field_ranges, install_error_handlers
-from app.web.middleware import BodyLimit, RateLimit, SecurityHeaders, docs_csp
+from app.web.metrics import Metrics
+from app.web.middleware import BodyLimit, RateLimit, RequestContext, SecurityHeaders, docs_csp
 from app.web.responses import FastJSONResponse
+from app.web.runs import Compute
 from app.web.schemas import REQUEST_MODELS
 from app.web.settings import Settings
 from app.web.warmup import warm_kernels, warm_routes
@@ -37,6 +45,8 @@ from app.web.warmup import warm_kernels, warm_routes
 STATIC_DIR = Path(__file__).with_name("static")
 METHOD_NOT_ALLOWED = 405
 FLUID_ID_FIELDS = ("fluid", "fluids")  # request properties that name table fluids; the document lists the table's ids
+COMPUTING_TAGS = ("simulation", "studies")  # routes under these tags queue work; the guard refuses them early when full
+log = logging.getLogger("viscospring")
 
 DESCRIPTION = """
 Simulates a sphere of mass m and radius r on a spring of constant k in a still fluid of
@@ -48,13 +58,23 @@ All quantities are SI; every field name carries its unit.
 
 
 class Service(FastAPI):
-    """FastAPI with the security headers outermost, so that even a last-resort 500 carries them."""
+    """FastAPI with the request id and the security headers outermost, so that even a last-resort 500 carries them."""
 
     docs_policy: str = ""
+    trusted_proxies: tuple[str, ...] = ()
 
     def build_middleware_stack(self) -> ASGIApp:
-        """The framework's stack (its error handling, the middleware, the routes) inside :class:`SecurityHeaders`."""
-        return SecurityHeaders(super().build_middleware_stack(), self.docs_policy, __version__)
+        """The framework's stack (its error handling, the middleware, the routes) inside the request context and headers.
+
+        With trusted proxies, their ``X-Forwarded-For`` names the client first (and only theirs is believed).
+        """
+        stack: ASGIApp = RequestContext(
+            SecurityHeaders(super().build_middleware_stack(), self.docs_policy, __version__), self.state.metrics
+        )
+        if self.trusted_proxies:
+            # uvicorn types ASGI callables with its own TypedDicts; at run time it is the same interface
+            stack = cast(ASGIApp, ProxyHeadersMiddleware(cast(Any, stack), trusted_hosts=list(self.trusted_proxies)))
+        return stack
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -62,20 +82,34 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or Settings.load()
     fluids = load_fluid_table(settings.fluids_file, required=(bounds.DEFAULT_FLUID, bounds.EXAMPLE_FLUID))
 
+    admission = Admission(settings.max_running, settings.max_waiting_cpu_s, settings.client_share, settings.client_burst_s)
+    metrics = Metrics()
+
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        _close_on_sigterm(app, admission, metrics)
         if settings.warm_up:
-            await anyio.to_thread.run_sync(warm_kernels)
+            seconds = await anyio.to_thread.run_sync(warm_kernels)
             await warm_routes(app, app.openapi())
+            log.info("warm-up done in %.1f s", seconds)
+        app.state.ready = not admission.closing
+        metrics.ready.set(1 if app.state.ready else 0)
         yield
+        app.state.ready = False
 
     app = Service(title="viscospring", version=__version__, description=DESCRIPTION, lifespan=lifespan, docs_url=None, redoc_url=None)
+    app.trusted_proxies = settings.trusted_proxies
     app.state.settings = settings
     app.state.fluids = fluids
-    app.state.gate = SimulationGate(settings.max_running, settings.max_waiting)
+    app.state.metrics = metrics
+    app.state.ready = False
+    app.state.compute = Compute(WorkLimits(settings.cpu_budget_s), admission)
+    metrics.queue_depth.set_function(lambda: admission.waiting)
+    metrics.queue_cpu.set_function(lambda: admission.waiting_cpu_s)
+    metrics.running.set_function(lambda: admission.running)
     app.include_router(api.router)
     app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
-    install_error_handlers(app, field_ranges(REQUEST_MODELS))
+    install_error_handlers(app, field_ranges(REQUEST_MODELS), metrics)
     app.add_exception_handler(StarletteHTTPException, _method_not_allowed(app))
     app.openapi = lambda: _openapi(app)  # type: ignore[method-assign]
     _add_docs(app)
@@ -83,9 +117,36 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.add_middleware(
             CORSMiddleware, allow_origins=list(settings.cors_origins), allow_methods=["GET", "POST"], allow_headers=["content-type"]
         )
-    app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute)
-    app.add_middleware(BodyLimit)
+    app.add_middleware(RateLimit, per_minute=settings.rate_limit_per_minute, metrics=metrics)
+    app.add_middleware(BodyLimit, timeout_s=settings.request_timeout_s)
+    app.add_middleware(AdmissionGuard, admission=admission, paths=_computing_paths())
     return app
+
+
+def _computing_paths() -> frozenset[str]:
+    """The paths of the routes that queue work (tagged as simulation or studies)."""
+    return frozenset(route.path for route in api.router.routes if isinstance(route, APIRoute) and set(route.tags) & set(COMPUTING_TAGS))
+
+
+def _close_on_sigterm(app: FastAPI, admission: Admission, metrics: Metrics) -> None:
+    """On SIGTERM close the compute queue and say not ready, then let the server's own handler shut it down.
+
+    The server installs its signal handlers before the lifespan starts, so this one wraps them. Only the
+    main thread may set signal handlers; elsewhere (tests driving the app in a thread) nothing is done.
+    """
+    previous = signal.getsignal(signal.SIGTERM)
+
+    def handler(signum: int, frame: Any) -> None:
+        admission.close()
+        app.state.ready = False
+        metrics.ready.set(0)
+        if callable(previous):
+            previous(signum, frame)
+
+    try:
+        signal.signal(signal.SIGTERM, handler)
+    except ValueError:
+        return
 
 
 def _add_docs(app: Service) -> None:

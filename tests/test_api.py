@@ -189,9 +189,9 @@ def test_non_finite_json_literals_give_a_valid_json_422(client, literal: str) ->
         ("rtol=0", "rtol", "allowed"),
         ("initial_position_m=11", "initial_position_m", "allowed: -10 <= initial_position_m <= 10"),
         ("colour=red", "colour", "unknown field"),
-        ("duration_s=10000&time_step_s=1e-6", "time_step_s", "shorten duration_s or raise time_step_s"),
+        ("duration_s=10000&time_step_s=1e-6", "time_step_s", "raise time_step_s to at least"),
         ("max_points=10000&duration_s=100&methods=euler,semi_implicit_euler,rk4,rk45,dop853,radau,exact", "max_points", "fewer methods"),
-        ("mass_kg=1e-5&radius_m=1e-3&spring_constant_n_per_m=1&fluid=honey&methods=rk45&duration_s=1000", "methods", "radau"),
+        ("mass_kg=1e-5&radius_m=1e-3&spring_constant_n_per_m=1&fluid=honey&methods=rk45&duration_s=10000", "methods", "radau"),
     ],
 )
 def test_bad_requests_name_their_field(client, query: str, field: str, words: str) -> None:

@@ -397,7 +397,7 @@ def test_api_refusal_is_shown_next_to_its_field_and_keeps_the_results(open_page)
     error = page.locator("#time_step_s-error")
     expect(error).to_be_visible()
     expect(error).to_contain_text("time_step_s")
-    expect(error).to_contain_text("fixed steps")
+    expect(error).to_contain_text("s of CPU")
     expect(page.locator("#status")).to_contain_text("previous run")
     expect(page.locator("#mass_kg-error")).to_be_hidden()
     assert _boxes(page) == before
@@ -697,7 +697,7 @@ def test_work_precision_study_shows_the_orders_the_api_fits(open_page, server):
         page.click("#run-convergence")
     assert answer.value.status == 422
     w.expected_error("status of 422")
-    expect(page.locator("#duration_s-error")).to_contain_text("fixed steps")
+    expect(page.locator("#duration_s-error")).to_contain_text("s of CPU")
     expect(page.locator("#accuracy-status")).to_contain_text("previous study")
     page.fill("#duration_s", "10")
     expect(page.locator("#duration_s-error")).to_be_hidden()

@@ -4,16 +4,12 @@ from __future__ import annotations
 
 import asyncio
 import json
-import time
 from typing import Any
 
 import httpx
 import pytest
 
-from app.simulation import budget
-from app.web import bounds
 from app.web.settings import Settings, SettingsError
-from app.web.warmup import warm_kernels
 
 from conftest import build_app
 
@@ -120,43 +116,9 @@ def test_bodies_over_64_kib_are_413_with_or_without_a_length(client) -> None:
     assert "64" in strict(response.text)["detail"] or "65536" in strict(response.text)["detail"]
 
 
-# --- bounded work: the worst valid requests (each answered 200, near one of the work limits) -------------------
-WORST_CASES = [
-    {"methods": "euler,semi_implicit_euler,rk4", "duration_s": budget.MAX_FIXED_STEPS * 1e-5, "time_step_s": 1e-5, "max_points": 10},
-    {"methods": "euler,semi_implicit_euler,rk4,rk45,exact", "max_points": bounds.MAX_POINTS_MAX, "duration_s": 100, "time_step_s": 1e-3},
-    {"methods": "rk45,dop853", "rtol": bounds.RTOL_MIN, "atol": bounds.ATOL_MIN, "duration_s": 1000, "max_points": 10},
-    {"methods": "radau,bdf,lsoda", "rtol": 1e-8, "atol": 1e-11, "duration_s": 10, "max_points": 10},
-    {"methods": "rk4,reference", "drag": "schiller_naumann", "duration_s": 1000, "max_points": 10, "time_step_s": 1e-3},
-    {
-        "methods": "rk45",
-        "mass_kg": bounds.MASS_MIN_KG,
-        "spring_constant_n_per_m": bounds.SPRING_CONSTANT_MAX_N_PER_M,
-        "duration_s": 1.0,
-        "max_points": 10,
-    },
-]
-
-
-@pytest.fixture(scope="module")
-def warm() -> None:
-    """Kernels compiled or loaded, as the service's start-up does, so that the CPU measured is the request's own."""
-    warm_kernels()
-
-
-@pytest.mark.parametrize("query", WORST_CASES, ids=[q["methods"] for q in WORST_CASES])
-@pytest.mark.usefixtures("warm")
-def test_worst_valid_requests_stay_within_a_second_and_five_megabytes(client, query: dict[str, Any]) -> None:
-    started = time.process_time()
-    response = client.get("/simulate", params=query)
-    cpu = time.process_time() - started
-    assert response.status_code == 200, response.text[:300]
-    assert len(response.content) < 5_000_000
-    assert cpu < 1.5, f"{cpu:.2f} s of CPU"
-
-
 # --- headers on every status ---------------------------------------------------------------------------
 def test_security_headers_on_every_status() -> None:
-    app = build_app(rate_limit_per_minute=60, max_running=1, max_waiting=0)
+    app = build_app(rate_limit_per_minute=60, max_running=1, max_waiting_cpu_s=0)
 
     @app.get("/boom", include_in_schema=False)
     def boom() -> None:
@@ -185,8 +147,8 @@ def test_security_headers_on_every_status() -> None:
 
 
 def test_busy_service_answers_503_at_once_and_stays_responsive() -> None:
-    app = build_app(max_running=1, max_waiting=0)
-    slow = ("GET", "/simulate?methods=radau,bdf&rtol=1e-10&atol=1e-13&duration_s=50&max_points=10", {})
+    app = build_app(max_running=1, max_waiting_cpu_s=0)
+    slow = ("GET", "/simulate?methods=radau,bdf&rtol=1e-7&atol=1e-10&duration_s=10&max_points=10", {})
     responses = run(app, [slow, slow, slow, ("GET", "/healthz", {})], concurrently=True)
     codes = [r.status_code for r in responses]
     assert codes.count(503) >= 1

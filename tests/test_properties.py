@@ -18,8 +18,9 @@ from app import solver
 from app.model.closed_form import free_motion
 from app.model.drag import DRAG_LAWS as LAWS
 from app.model.sphere import Orientation, SphereOnSpring
-from app.simulation.budget import WHOLE_STEPS_REL_TOL, fastest_rate_per_s, linearized
+from app.simulation.budget import WHOLE_STEPS_REL_TOL
 from app.simulation.run import Numerics, simulate
+from app.simulation.scales import fastest_rate_per_s, linearized
 from app.web import bounds as limits
 
 EPS = float(np.finfo(float).eps)

@@ -18,8 +18,6 @@ from app.integrators.embedded import DORMAND_PRINCE_54, DORMAND_PRINCE_853, Embe
 from app.integrators.scipy_methods import integrate_scipy
 from app.integrators.tableau import EULER, RK4, SEMI_IMPLICIT_EULER, ButcherTableau
 
-COMPILED_RELATIVE_COST = 0.005  # a compiled evaluation (~15 ns) against SciPy's Python-level one (~7 us), with margin
-
 
 @dataclass(frozen=True)
 class AdaptiveMethod:
@@ -34,10 +32,22 @@ class AdaptiveMethod:
     real_stability_limit: float | None = None
     """For explicit methods, the largest ``|h lambda|`` that is stable on the negative real axis."""
     evaluations_per_step: int = 0
-    relative_cost: float = 1.0
-    """Time per right-hand-side evaluation, linear algebra included, relative to SciPy's RK45 (measured)."""
+    seconds_per_evaluation: float | None = None
+    """SciPy's methods: CPU time per right-hand-side evaluation, linear algebra included (measured); None: compiled."""
     tableau: EmbeddedTableau | None = None
     """For the explicit pairs, the tableau of the compiled loop that reproduces SciPy's; None runs SciPy itself."""
+    steps_per_cycle: float = 1.0
+    """Accepted steps per oscillation at rtol = 1 on an undamped oscillator; ``A`` of ``steps = A rtol^(-e)`` (measured)."""
+    tolerance_exponent: float = 0.2
+    """``e`` of ``steps = A rtol^(-e)``: about 1 / (order of the error estimate + 1) (measured)."""
+    seconds_per_step: float = 0.0
+    """SciPy's methods: the CPU time of one step, its Newton iterations and Python-level evaluations included (measured)."""
+    evaluations_per_accepted_step: float = 0.0
+    """Compiled pairs: evaluations per accepted step, rejected attempts and dense output included (measured)."""
+    decayed_step_scale: float = 0.0
+    """Compiled pairs: ``h w = c rtol^f`` once the motion has decayed below ``atol``; this is ``c`` (measured)."""
+    decayed_step_exponent: float = 0.0
+    """... and this is ``f``."""
 
     kind: ClassVar[Literal["adaptive"]] = "adaptive"
     adaptive: ClassVar[bool] = True
@@ -70,9 +80,13 @@ RK45 = AdaptiveMethod(
     "Dormand-Prince 5(4)",
     "Dormand-Prince 5(4), the method of MATLAB's ode45: explicit, error-controlled (compiled; steps as SciPy's RK45).",
     real_stability_limit=3.3,
-    relative_cost=COMPILED_RELATIVE_COST,
     tableau=DORMAND_PRINCE_54,
     evaluations_per_step=6,
+    steps_per_cycle=1.54,
+    tolerance_exponent=0.21,
+    evaluations_per_accepted_step=7.6,
+    decayed_step_scale=2.8,
+    decayed_step_exponent=0.125,
 )
 DOP853 = AdaptiveMethod(
     "dop853",
@@ -82,18 +96,49 @@ DOP853 = AdaptiveMethod(
     "Dormand-Prince 8(5,3)",
     "Dormand-Prince 8(5,3): explicit, error-controlled, for tight tolerances (compiled; steps as SciPy's DOP853).",
     real_stability_limit=6.0,
-    relative_cost=COMPILED_RELATIVE_COST,
     tableau=DORMAND_PRINCE_853,
     evaluations_per_step=12,
+    steps_per_cycle=1.14,
+    tolerance_exponent=0.124,
+    evaluations_per_accepted_step=15.8,
+    decayed_step_scale=5.7,
+    decayed_step_exponent=0.067,
 )
 RADAU = AdaptiveMethod(
-    "radau", "Radau", 5, True, "Radau IIA", "Radau IIA, implicit, order 5: for stiff, heavily overdamped systems.", relative_cost=3.0
+    "radau",
+    "Radau",
+    5,
+    True,
+    "Radau IIA",
+    "Radau IIA, implicit, order 5: for stiff, heavily overdamped systems.",
+    seconds_per_evaluation=21e-6,
+    steps_per_cycle=1.92,
+    tolerance_exponent=0.254,
+    seconds_per_step=150e-6,
 )
 BDF = AdaptiveMethod(
-    "bdf", "BDF", 5, True, "BDF", "Backward differentiation formulas, implicit, orders 1 to 5: for stiff systems.", relative_cost=6.0
+    "bdf",
+    "BDF",
+    5,
+    True,
+    "BDF",
+    "Backward differentiation formulas, implicit, orders 1 to 5: for stiff systems.",
+    seconds_per_evaluation=38e-6,
+    steps_per_cycle=8.68,
+    tolerance_exponent=0.150,
+    seconds_per_step=90e-6,
 )
 LSODA = AdaptiveMethod(
-    "lsoda", "LSODA", 12, True, "LSODA", "LSODA: switches between Adams (non-stiff) and BDF (stiff) automatically.", relative_cost=1.2
+    "lsoda",
+    "LSODA",
+    12,
+    True,
+    "LSODA",
+    "LSODA: switches between Adams (non-stiff) and BDF (stiff) automatically.",
+    seconds_per_evaluation=5e-6,
+    steps_per_cycle=23.6,
+    tolerance_exponent=0.0715,
+    seconds_per_step=11e-6,
 )
 
 Method = ButcherTableau | AdaptiveMethod

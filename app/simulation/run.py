@@ -15,19 +15,12 @@ import numpy as np
 from app import solver
 from app.model.errors import NoClosedFormError
 from app.model.sphere import SphereOnSpring
-from app.simulation.budget import (
-    AMPLITUDE_FLOOR_M,
-    WHOLE_STEPS_REL_TOL,
-    AdaptiveBudget,
-    check_fixed_steps,
-    check_output,
-    check_stiffness,
-    divergence_bound,
-    linearized,
-    stiffness_ratio,
-)
+from app.simulation.budget import WHOLE_STEPS_REL_TOL, AdaptiveBudget, WorkLimits, check_cost, check_output, check_stiffness, too_stiff_for
+from app.simulation.cost import CostEstimate, simulation_cost
 from app.simulation.errors import RefusedError
 from app.simulation.methods import EXACT, REFERENCE, REFERENCE_ATOL_FRACTION, REFERENCE_RTOL
+from app.simulation.scales import AMPLITUDE_FLOOR_M, divergence_bound, linearized, stiffness_ratio
+from app.simulation.text import g
 from app.simulation.warnings import accuracy_warning, divergence_warning, physics_warnings, stability_warning
 
 REFERENCE_SPEED_SAMPLES = 4001  # dense samples of the reference for the peak speed and the Re range
@@ -79,6 +72,12 @@ def _adaptive(numerics: Numerics) -> list[solver.AdaptiveMethod]:
     return [m for name in numerics.methods if isinstance(m := solver.METHODS.get(name), solver.AdaptiveMethod)]
 
 
+def reference_method(system: SphereOnSpring, duration_s: float, limits: WorkLimits) -> solver.AdaptiveMethod:
+    """DOP853, or Radau where the system is too stiff for an explicit method within the budget."""
+    s, d = linearized(system, 0.0)
+    return solver.RADAU if too_stiff_for(solver.DOP853, system, duration_s, s, d, limits) else solver.DOP853
+
+
 def reference_solution(
     system: SphereOnSpring, duration_s: float, t: np.ndarray, budget: AdaptiveBudget
 ) -> tuple[solver.Trajectory, np.ndarray]:
@@ -86,12 +85,7 @@ def reference_solution(
     scale = max(system.amplitude_scale_m, abs(system.equilibrium_position_m), AMPLITUDE_FLOOR_M)
     atol = np.array([scale, scale * system.natural_angular_frequency_rad_per_s]) * REFERENCE_ATOL_FRACTION
     dense = np.union1d(t, np.linspace(0.0, duration_s, REFERENCE_SPEED_SAMPLES))
-    s, d = linearized(system, 0.0)
-    method = solver.DOP853
-    try:
-        check_stiffness(method, duration_s, s, d)
-    except RefusedError:
-        method = solver.RADAU
+    method = reference_method(system, duration_s, budget.limits)
     trajectory = budget.run(method, system, duration_s, dense, REFERENCE_RTOL, atol, REFERENCE, field="duration_s")
     on_grid = np.searchsorted(dense, t)
     speeds = np.abs(trajectory.v)
@@ -232,13 +226,40 @@ def _exact_result(system: SphereOnSpring, truth: Truth, duration_s: float, terms
     }
 
 
-def check_work(numerics: Numerics) -> solver.StepPlan:
-    """Refuse, before any integration, a run whose fixed steps or output would exceed the bounds; the plan otherwise."""
+def run_cost(system: SphereOnSpring, numerics: Numerics, limits: WorkLimits) -> tuple[solver.StepPlan, CostEstimate]:
+    """The run's schedule and estimated CPU cost; refuses, before anything is integrated, a run over the bounds."""
     schedule = plan(numerics)
-    if _fixed(numerics):
-        check_fixed_steps(schedule.n_steps, numerics.duration_s)
     check_output(len(numerics.methods), schedule.n_samples, 1)
-    return schedule
+    s, d = linearized(system, 0.0)
+    for method in _adaptive(numerics):
+        check_stiffness(method, system, numerics.duration_s, s, d, limits)
+    cost = simulation_cost(
+        system,
+        numerics.methods,
+        schedule.n_steps,
+        schedule.n_samples,
+        numerics.duration_s,
+        numerics.rtol,
+        numerics.atol,
+        numerics.energy_terms,
+        reference_method(system, numerics.duration_s, limits),
+    )
+    check_cost(cost, limits, _advice(numerics, cost, limits))
+    return schedule, cost
+
+
+def _advice(numerics: Numerics, cost: CostEstimate, limits: WorkLimits) -> dict[str, str]:
+    """What to change, for each field that can govern a run's cost."""
+    fixed = sum(seconds for name, seconds in cost.parts.items() if cost.fields[name] == "time_step_s")
+    room = limits.cpu_seconds - (cost.seconds - fixed)
+    step = f"raise time_step_s to at least {g(numerics.time_step_s * fixed / room * 1.01)} s or shorten duration_s" if room > 0 else ""
+    return {
+        "time_step_s": step or "shorten duration_s or ask for fewer methods",
+        "rtol": "loosen rtol (and atol), shorten duration_s, or ask for fewer adaptive methods",
+        "duration_s": "shorten duration_s",
+        "max_points": "lower max_points or ask for fewer methods",
+        "methods": "ask for fewer methods",
+    }
 
 
 def _run_fixed(
@@ -248,10 +269,11 @@ def _run_fixed(
     schedule: solver.StepPlan,
     truth: Truth,
     sd: tuple[float, float],
+    cancel: np.ndarray | None,
 ) -> tuple[dict[str, Any], list[str]]:
     blowup = divergence_bound(system)
     x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
-    trajectory = solver.integrate_fixed(method, system.dynamics, system.acceleration_parameters, x0, v0, schedule, blowup)
+    trajectory = solver.integrate_fixed(method, system.dynamics, system.acceleration_parameters, x0, v0, schedule, blowup, cancel)
     result = _result(system, trajectory, "fixed_step", truth, numerics.energy_terms)
     warnings = []
     unstable, largest = stability_warning(method, system, numerics.time_step_s, *sd)
@@ -268,15 +290,20 @@ def _run_fixed(
     return result, warnings
 
 
-def simulate(system: SphereOnSpring, numerics: Numerics) -> dict[str, Any]:
-    """Solve the system with every requested method; returns ``system``, ``t_s``, ``results``, ``warnings``."""
-    schedule = check_work(numerics)
+def simulate(
+    system: SphereOnSpring, numerics: Numerics, limits: WorkLimits | None = None, cancel: np.ndarray | None = None
+) -> dict[str, Any]:
+    """Solve the system with every requested method; returns ``system``, ``t_s``, ``results``, ``warnings``.
+
+    The run is refused (:class:`RefusedError`) before any work if its estimated cost is over ``limits``;
+    it stops (:class:`app.solver.RunCancelledError`) when ``cancel`` is set.
+    """
+    limits = limits or WorkLimits()
+    schedule, _ = run_cost(system, numerics, limits)
     t = schedule.sample_times
-    budget = AdaptiveBudget()
+    budget = AdaptiveBudget(limits, cancel=cancel)
     truth = find_truth(system, numerics, t, budget)
     sd = linearized(system, truth.peak_speed_m_per_s)
-    for method in _adaptive(numerics):
-        check_stiffness(method, numerics.duration_s, *sd)
     described = describe_system(system, truth)
     warnings = physics_warnings(system, described)
     results: dict[str, Any] = {}
@@ -290,7 +317,7 @@ def simulate(system: SphereOnSpring, numerics: Numerics) -> dict[str, Any]:
             continue
         integrator = solver.METHODS[name]
         if isinstance(integrator, solver.ButcherTableau):
-            results[name], notes = _run_fixed(integrator, system, numerics, schedule, truth, sd)
+            results[name], notes = _run_fixed(integrator, system, numerics, schedule, truth, sd, cancel)
             warnings += notes
             continue
         trajectory = budget.run(integrator, system, numerics.duration_s, t, numerics.rtol, numerics.atol, name)

@@ -17,19 +17,18 @@ import numpy as np
 from app import solver
 from app.model.closed_form import free_motion, peak_speeds
 from app.model.sphere import SphereOnSpring
-from app.simulation.budget import (
-    AMPLITUDE_FLOOR_M,
-    MAX_FIXED_STEPS,
-    WHOLE_STEPS_REL_TOL,
-    AdaptiveBudget,
-    check_stiffness,
-    divergence_bound,
-    fastest_rate_per_s,
-    linearized,
+from app.simulation.budget import WHOLE_STEPS_REL_TOL, AdaptiveBudget, WorkLimits, check_cost, check_stiffness
+from app.simulation.cost import (
+    REFERENCE_DENSE_SAMPLES,
+    REQUEST_OVERHEAD_S,
+    CostEstimate,
+    adaptive_seconds,
+    fixed_step_seconds,
+    reference_seconds,
 )
-from app.simulation.errors import RefusedError
 from app.simulation.methods import EXACT, REFERENCE
-from app.simulation.run import reference_solution
+from app.simulation.run import reference_method, reference_solution
+from app.simulation.scales import AMPLITUDE_FLOOR_M, divergence_bound, fastest_rate_per_s, linearized
 
 LADDER_RUNGS = 10  # rungs of the default ladder: 2^9 between coarsest and finest reaches Euler's asymptotic range
 LADDER_SAMPLES = 64  # error is the largest |x - x_true| over this many equally spaced times
@@ -44,6 +43,7 @@ BATCH_STABILITY_FRACTION = 0.5  # half rk4's real stability limit of 2.785
 RK4_REAL_STABILITY_LIMIT = 2.785  # |h lambda| on the negative real axis
 MAX_BATCH_STEPS_PER_CASE = 200_000  # a fluid needing more is too stiff for the fixed-step comparison
 RATE_FLOOR_PER_S = 1e-300  # an undamped, unsprung case has no decay rate; this keeps its step finite
+FLUID_ROW_S = 60e-6  # one fluid's row of the comparison: its derived quantities (harmonic balance for a nonlinear law)
 
 
 def default_time_steps(system: SphereOnSpring, duration_s: float) -> list[float]:
@@ -66,27 +66,88 @@ def fitted_order(steps: list[float], errors: list[float | None], amplitude: floa
     return float(np.polyfit(x, y, 1)[0])
 
 
+def convergence_cost(
+    system: SphereOnSpring,
+    duration_s: float,
+    methods: list[str],
+    steps: list[float],
+    tolerances: list[float],
+    steps_field: str,
+    limits: WorkLimits,
+) -> CostEstimate:
+    """The CPU cost of a work-precision study: every rung of every ladder and the truth."""
+    amplitude = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M)
+    cost = CostEstimate()
+    cost.add("overhead", REQUEST_OVERHEAD_S, "methods")
+    if not system.has_exact_solution:
+        truth = reference_method(system, duration_s, limits)
+        samples = REFERENCE_DENSE_SAMPLES + LADDER_SAMPLES * len(steps)
+        cost.add(REFERENCE, reference_seconds(system, duration_s, samples, truth), "duration_s")
+    for name in methods:
+        method = solver.METHODS[name]
+        if isinstance(method, solver.ButcherTableau):
+            n_steps = sum(solver.plan_steps(duration_s, h, 1, WHOLE_STEPS_REL_TOL).n_steps for h in steps)
+            cost.add(name, fixed_step_seconds(method, system, n_steps), steps_field)
+        else:
+            seconds = sum(
+                adaptive_seconds(method, system, duration_s, tol, tol * ADAPTIVE_ATOL_PER_RTOL * amplitude, LADDER_SAMPLES + 1)
+                for tol in tolerances
+            )
+            cost.add(name, seconds, "tolerances")
+    return cost
+
+
+def convergence_plan(
+    system: SphereOnSpring,
+    duration_s: float,
+    methods: list[str],
+    time_steps: list[float] | None,
+    tolerances: list[float] | None,
+    limits: WorkLimits,
+) -> CostEstimate:
+    """The study's estimated cost; refuses it (before any work) if that is over ``limits``."""
+    steps = time_steps or default_time_steps(system, duration_s)
+    tols = tolerances or list(DEFAULT_TOLERANCES)
+    amplitude = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M)
+    s, d = linearized(system, amplitude * system.natural_angular_frequency_rad_per_s)
+    for name in methods:
+        if isinstance(method := solver.METHODS[name], solver.AdaptiveMethod):
+            check_stiffness(method, system, duration_s, s, d, limits)
+    cost = convergence_cost(system, duration_s, methods, steps, tols, "time_steps_s" if time_steps else "duration_s", limits)
+    check_cost(
+        cost,
+        limits,
+        {
+            "time_steps_s": "use larger or fewer steps",
+            "duration_s": "shorten duration_s",
+            "tolerances": "use fewer or looser tolerances, or fewer adaptive methods",
+            "methods": "ask for fewer methods",
+        },
+    )
+    return cost
+
+
 def convergence(
-    system: SphereOnSpring, duration_s: float, methods: list[str], time_steps: list[float] | None, tolerances: list[float] | None
+    system: SphereOnSpring,
+    duration_s: float,
+    methods: list[str],
+    time_steps: list[float] | None,
+    tolerances: list[float] | None,
+    limits: WorkLimits | None = None,
+    cancel: np.ndarray | None = None,
 ) -> dict[str, Any]:
     """Run fixed-step methods over a ladder of steps and adaptive ones over a ladder of tolerances.
 
     Each rung reports the largest error against the truth over 64 (or the rung's own) sample times,
     the final error, the right-hand-side evaluations and the wall time; each fixed-step method its
-    fitted order.
+    fitted order. Refused before any work if its estimated cost is over ``limits``.
     """
+    limits = limits or WorkLimits()
+    convergence_plan(system, duration_s, methods, time_steps, tolerances, limits)
     steps = time_steps or default_time_steps(system, duration_s)
     tols = tolerances or list(DEFAULT_TOLERANCES)
-    fixed = [solver.METHODS[m] for m in methods if isinstance(solver.METHODS[m], solver.ButcherTableau)]
-    total_steps = sum(solver.plan_steps(duration_s, h, 1, WHOLE_STEPS_REL_TOL).n_steps for h in steps) * len(fixed)
-    if total_steps > MAX_FIXED_STEPS:
-        raise RefusedError(
-            "time_steps_s" if time_steps else "duration_s",
-            f"the ladder needs {total_steps:.2g} fixed steps in all; the limit is {MAX_FIXED_STEPS:.0e}: "
-            + ("use larger or fewer steps" if time_steps else "shorten duration_s"),
-        )
     amplitude = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M)
-    budget = AdaptiveBudget()
+    budget = AdaptiveBudget(limits, cancel=cancel)
     plans = [solver.plan_steps(duration_s, h, LADDER_SAMPLES, WHOLE_STEPS_REL_TOL) for h in steps]
     adaptive_times = np.linspace(0.0, duration_s, LADDER_SAMPLES + 1)
     all_times = np.unique(np.concatenate([adaptive_times, *(plan.sample_times for plan in plans)]))
@@ -101,7 +162,6 @@ def convergence(
     def truth(t: np.ndarray) -> np.ndarray:
         return truth_x[np.searchsorted(all_times, t)]
 
-    s, d = linearized(system, amplitude * system.natural_angular_frequency_rad_per_s)
     blowup = divergence_bound(system)
     params = system.acceleration_parameters
     x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
@@ -112,13 +172,12 @@ def convergence(
         if isinstance(method, solver.ButcherTableau):
             for h, plan in zip(steps, plans, strict=True):
                 started = time.perf_counter()
-                trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v0, plan, blowup)
+                trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v0, plan, blowup, cancel)
                 elapsed = time.perf_counter() - started
                 rungs.append(_rung(trajectory, truth(plan.sample_times), elapsed) | {"time_step_s": h, "rtol": None})
             order = fitted_order(steps, [r["max_abs_error_m"] for r in rungs], amplitude)
             results[name] = {"kind": "fixed_step", "order": method.order, "fitted_order": order, "rungs": rungs}
         else:
-            check_stiffness(method, duration_s, s, d)
             sample_times = adaptive_times
             exact_samples = truth(sample_times)
             for tol in tols:
@@ -150,14 +209,49 @@ def _linear_columns(systems: list[SphereOnSpring]) -> tuple[np.ndarray, np.ndarr
     return x0, v0, gamma, w0
 
 
+def _batch_steps(systems: list[SphereOnSpring], duration_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each case's rk4 step (1/400 of its period, or half rk4's stability limit), steps needed, and whether it is too stiff."""
+    steps = []
+    for system in systems:
+        s, d = linearized(system, system.amplitude_scale_m * system.natural_angular_frequency_rad_per_s)
+        period = 2.0 * math.pi / system.natural_angular_frequency_rad_per_s
+        fastest = max(fastest_rate_per_s(s, d), RATE_FLOOR_PER_S)
+        steps.append(min(period / BATCH_STEPS_PER_PERIOD, BATCH_STABILITY_FRACTION * RK4_REAL_STABILITY_LIMIT / fastest, duration_s))
+    h = np.array(steps)
+    needed = np.ceil(duration_s / h)
+    too_stiff = needed > MAX_BATCH_STEPS_PER_CASE
+    return np.where(too_stiff, duration_s, h), needed, too_stiff
+
+
+def compare_fluids_cost(
+    template: SphereOnSpring, fluids: list[tuple[str, float, float]], duration_s: float, limits: WorkLimits
+) -> CostEstimate:
+    """The comparison's estimated cost; refuses it (before any work) if that is over ``limits``."""
+    cost = CostEstimate()
+    cost.add("overhead", REQUEST_OVERHEAD_S + FLUID_ROW_S * len(fluids), "fluids")
+    if not template.has_exact_solution:
+        systems = [dataclasses.replace(template, viscosity_pa_s=eta, fluid_density_kg_m3=rho) for _, eta, rho in fluids]
+        _, needed, too_stiff = _batch_steps(systems, duration_s)
+        cost.add("rk4 batch", fixed_step_seconds(solver.RK4, template, int(needed[~too_stiff].sum())), "duration_s")
+    check_cost(cost, limits, {"duration_s": "shorten duration_s", "fluids": "compare fewer fluids"})
+    return cost
+
+
 def compare_fluids(
-    template: SphereOnSpring, fluids: list[tuple[str, float, float]], duration_s: float
+    template: SphereOnSpring,
+    fluids: list[tuple[str, float, float]],
+    duration_s: float,
+    limits: WorkLimits | None = None,
+    cancel: np.ndarray | None = None,
 ) -> tuple[list[dict[str, Any]], list[str]]:
     """The same sphere and spring in each ``(id, viscosity, density)`` fluid, all fluids in one batch.
 
     Linear drag: the closed form, vectorized over fluids. Nonlinear drag: rk4 in one compiled batch,
     each fluid with a step of 1/400 of its period (or half rk4's stability limit, if smaller).
+    Refused before any integration if its estimated cost is over ``limits``.
     """
+    limits = limits or WorkLimits()
+    compare_fluids_cost(template, fluids, duration_s, limits)
     systems = [dataclasses.replace(template, viscosity_pa_s=eta, fluid_density_kg_m3=rho) for _, eta, rho in fluids]
     warnings: list[str] = []
     if template.has_exact_solution:
@@ -166,23 +260,12 @@ def compare_fluids(
         x_end, final_v = free_motion(np.full(len(systems), duration_s), *columns)
         final_x = x_end + np.array([s.equilibrium_position_m for s in systems])
     else:
-        steps = []
-        for system in systems:
-            s, d = linearized(system, system.amplitude_scale_m * system.natural_angular_frequency_rad_per_s)
-            period = 2.0 * math.pi / system.natural_angular_frequency_rad_per_s
-            fastest = max(fastest_rate_per_s(s, d), RATE_FLOOR_PER_S)
-            steps.append(min(period / BATCH_STEPS_PER_PERIOD, BATCH_STABILITY_FRACTION * RK4_REAL_STABILITY_LIMIT / fastest, duration_s))
-        h = np.array(steps)
-        needed = np.ceil(duration_s / h)
-        too_stiff = needed > MAX_BATCH_STEPS_PER_CASE
-        h = np.where(too_stiff, duration_s, h)
-        if needed[~too_stiff].sum() > MAX_FIXED_STEPS:
-            raise RefusedError("duration_s", f"the comparison needs {needed.sum():.2g} steps in all; shorten duration_s")
+        h, _, too_stiff = _batch_steps(systems, duration_s)
         params = np.array([s.acceleration_parameters for s in systems])
         x0 = np.array([s.initial_position_m for s in systems])
         v0 = np.array([s.initial_velocity_m_per_s for s in systems])
         blowup = max(divergence_bound(s) for s in systems)
-        batch = solver.integrate_fixed_batch(solver.RK4, template.dynamics, params, x0, v0, duration_s, h, blowup)
+        batch = solver.integrate_fixed_batch(solver.RK4, template.dynamics, params, x0, v0, duration_s, h, blowup, cancel)
         final_x = np.where(too_stiff, np.nan, batch.x)
         final_v = np.where(too_stiff, np.nan, batch.v)
         peak = np.where(too_stiff, np.nan, batch.peak_speed)

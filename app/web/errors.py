@@ -13,11 +13,14 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from pydantic import BaseModel, ConfigDict
 
+from app import solver
 from app.simulation.errors import RefusedError
-from app.web.concurrency import ServiceBusyError
+from app.web.admission import QuotaExceededError, ServiceBusyError
+from app.web.metrics import Metrics
 from app.web.responses import FastJSONResponse
 
 UNPROCESSABLE = 422
+TOO_MANY_REQUESTS = 429
 SERVICE_UNAVAILABLE = 503
 MAX_ERROR_ITEMS = 20  # a request has about twenty fields; more problems than that add nothing a client can use
 MAX_LOC_PART_CHARS = 64  # longer than any field name; an unknown key longer than this is cut
@@ -142,18 +145,32 @@ def refusal(where: str, field: str, message: str, kind: str) -> FastJSONResponse
     return FastJSONResponse({"detail": [{"loc": [where, field], "msg": f"{field}: {message}", "type": kind}]}, status_code=UNPROCESSABLE)
 
 
-def install_error_handlers(app: FastAPI, ranges: dict[str, str]) -> None:
-    """Answer validation failures and refused work with a 422 :class:`ErrorBody`, and a full service with 503."""
+def install_error_handlers(app: FastAPI, ranges: dict[str, str], metrics: Metrics) -> None:
+    """Answer validation failures and refused work with a 422 :class:`ErrorBody`, an exhausted quota with 429, a full
+    queue with 503; count each refusal by its reason."""
 
     async def validation_error(_: Request, exc: RequestValidationError) -> FastJSONResponse:
+        metrics.refusals.labels("invalid").inc()
         return FastJSONResponse(error_body(exc.errors(), ranges), status_code=UNPROCESSABLE)
 
     async def refused(request: Request, exc: RefusedError) -> FastJSONResponse:
+        metrics.refusals.labels(exc.kind).inc()
         return refusal("query" if request.method == "GET" else "body", exc.field, exc.message, exc.kind)
 
     async def busy(_: Request, exc: ServiceBusyError) -> FastJSONResponse:
-        return FastJSONResponse({"detail": str(exc)}, status_code=SERVICE_UNAVAILABLE, headers={"Retry-After": str(exc.retry_after_s)})
+        metrics.refusals.labels("queue_full").inc()
+        return FastJSONResponse({"detail": exc.detail}, status_code=SERVICE_UNAVAILABLE, headers={"Retry-After": str(exc.retry_after_s)})
+
+    async def over_quota(_: Request, exc: QuotaExceededError) -> FastJSONResponse:
+        metrics.refusals.labels("cpu_quota").inc()
+        return FastJSONResponse({"detail": exc.detail}, status_code=TOO_MANY_REQUESTS, headers={"Retry-After": str(exc.retry_after_s)})
+
+    async def abandoned(_: Request, __: solver.RunCancelledError) -> FastJSONResponse:
+        metrics.refusals.labels("client_gone").inc()
+        return FastJSONResponse({"detail": "the client went away; the run was stopped"}, status_code=SERVICE_UNAVAILABLE)
 
     app.add_exception_handler(RequestValidationError, validation_error)  # type: ignore[arg-type]
     app.add_exception_handler(ServiceBusyError, busy)  # type: ignore[arg-type]
+    app.add_exception_handler(QuotaExceededError, over_quota)  # type: ignore[arg-type]
     app.add_exception_handler(RefusedError, refused)  # type: ignore[arg-type]
+    app.add_exception_handler(solver.RunCancelledError, abandoned)  # type: ignore[arg-type]

@@ -1,17 +1,29 @@
-"""From a validated request to an answer: the fluid looked up, the model built, the run made, the body encoded."""
+"""From a validated request to an answer: the fluid looked up, the model built, the cost estimated, the run made.
+
+A computing request becomes a :class:`Job` in the event loop: its cost is estimated (and a run over the
+budget refused) before anything is queued; the job's ``work`` then runs in a worker thread with a
+cancel flag.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, Literal
 
+import numpy as np
 from fastapi.exceptions import RequestValidationError
+from fastapi.requests import Request
 from fastapi.responses import Response
 
 from app.model.fluids import Fluid
+from app.simulation.budget import WorkLimits
+from app.simulation.cost import CostEstimate
 from app.simulation.errors import RefusedError
-from app.simulation.run import Numerics, simulate
-from app.simulation.studies import compare_fluids, convergence
+from app.simulation.run import Numerics, run_cost, simulate
+from app.simulation.studies import compare_fluids, compare_fluids_cost, convergence, convergence_plan
 from app.web import bounds
+from app.web.admission import Admission, client_key
 from app.web.responses import CSV_MEDIA_TYPE, FastJSONResponse, trajectories_csv
 from app.web.schemas import (
     CUSTOM_FLUID,
@@ -25,6 +37,31 @@ from app.web.schemas import (
 
 Where = Literal["query", "body"]
 FluidTable = dict[str, Fluid]
+
+
+COST_HEADER = "x-estimated-cpu-seconds"  # every computed answer says what it was estimated to cost
+
+
+@dataclass(frozen=True)
+class Job:
+    """A computing request, priced: its estimated cost and the work that answers it (given a cancel flag)."""
+
+    cost: CostEstimate
+    work: Callable[[np.ndarray], Response]
+
+
+@dataclass(frozen=True)
+class Compute:
+    """The service's computing: its per-request limits and its admission queue."""
+
+    limits: WorkLimits
+    admission: Admission
+
+    async def submit(self, request: Request, job: Job) -> Response:
+        """Queue ``job`` for its client and answer with its response once it has run."""
+        response = await self.admission.run(job.work, job.cost.seconds, client_key(request.scope), request.receive)
+        response.headers[COST_HEADER] = f"{job.cost.seconds:.3g}"
+        return response
 
 
 def unknown_fluid(where: Where, loc: tuple[str | int, ...]) -> RequestValidationError:
@@ -56,11 +93,8 @@ def fluid_model(fluid: dict[str, Any]) -> dict[str, str]:
     return {"role": "fluid_properties", "name": fluid["id"], "label": fluid["name"], "reference": fluid["source"]}
 
 
-def simulation_outcome(request: SimulationRequest, table: FluidTable, where: Where) -> dict[str, Any]:
-    """Run the request; the JSON body as a dict (NumPy arrays left for orjson)."""
-    fluid = fluid_of(request, table, where)
-    system = request.system(fluid["viscosity_pa_s"], fluid["density_kg_m3"])
-    numerics = Numerics(
+def _numerics(request: SimulationRequest) -> Numerics:
+    return Numerics(
         duration_s=request.duration_s,
         time_step_s=request.time_step_s,
         methods=tuple(request.methods),
@@ -69,16 +103,23 @@ def simulation_outcome(request: SimulationRequest, table: FluidTable, where: Whe
         max_points=request.max_points,
         energy_terms=request.energy_terms,
     )
+
+
+def simulation_outcome(
+    request: SimulationRequest, table: FluidTable, where: Where, limits: WorkLimits | None = None, cancel: np.ndarray | None = None
+) -> dict[str, Any]:
+    """Run the request; the JSON body as a dict (NumPy arrays left for orjson)."""
+    fluid = fluid_of(request, table, where)
+    system = request.system(fluid["viscosity_pa_s"], fluid["density_kg_m3"])
     parameters = request.model_dump(exclude={"format", "viscosity_pa_s", "density_kg_m3", "fluid"})
     parameters["fluid"] = fluid
-    outcome = simulate(system, numerics)
+    outcome = simulate(system, _numerics(request), limits, cancel)
     outcome["system"]["models"].append(fluid_model(fluid))
     return {"parameters": parameters, **outcome}
 
 
-def simulation_response(request: SimulationRequest, table: FluidTable, where: Where, accept: str) -> Response:
+def _encode(outcome: dict[str, Any], request: SimulationRequest, accept: str) -> Response:
     """The run as JSON, or as CSV when the request or its ``Accept`` header asks for it."""
-    outcome = simulation_outcome(request, table, where)
     if request.format == "csv" or CSV_MEDIA_TYPE in accept:
         return Response(
             trajectories_csv(outcome["t_s"], outcome["results"]),
@@ -88,31 +129,58 @@ def simulation_response(request: SimulationRequest, table: FluidTable, where: Wh
     return FastJSONResponse(outcome)
 
 
+def simulation_job(request: SimulationRequest, table: FluidTable, where: Where, accept: str, limits: WorkLimits) -> Job:
+    """The run, priced; refused here (422) if it is over ``limits``."""
+    fluid = fluid_of(request, table, where)
+    _, cost = run_cost(request.system(fluid["viscosity_pa_s"], fluid["density_kg_m3"]), _numerics(request), limits)
+
+    def work(cancel: np.ndarray) -> Response:
+        return _encode(simulation_outcome(request, table, where, limits, cancel), request, accept)
+
+    return Job(cost, work)
+
+
+def simulation_response(request: SimulationRequest, table: FluidTable, where: Where, accept: str) -> Response:
+    """The run's answer, computed here and now (no queue, default limits)."""
+    return _encode(simulation_outcome(request, table, where), request, accept)
+
+
 def _parameters(request: SphereFields, exclude: set[str]) -> dict[str, Any]:
     return request.model_dump(mode="json", exclude=exclude)
 
 
-def convergence_response(request: ConvergenceRequest, table: FluidTable) -> Response:
-    """The work-precision study of the request's sphere and methods."""
+def convergence_job(request: ConvergenceRequest, table: FluidTable, limits: WorkLimits) -> Job:
+    """The work-precision study of the request's sphere and methods, priced."""
     fluid = fluid_of(request, table, "body")
     system = request.system(fluid["viscosity_pa_s"], fluid["density_kg_m3"])
-    study = convergence(system, request.duration_s, list(request.methods), request.time_steps_s, request.tolerances)
-    parameters = _parameters(request, {"viscosity_pa_s", "density_kg_m3", "fluid"}) | {"fluid": fluid}
-    return FastJSONResponse({"parameters": parameters, **study})
+    plan = convergence_plan(system, request.duration_s, list(request.methods), request.time_steps_s, request.tolerances, limits)
+
+    def work(cancel: np.ndarray) -> Response:
+        study = convergence(system, request.duration_s, list(request.methods), request.time_steps_s, request.tolerances, limits, cancel)
+        parameters = _parameters(request, {"viscosity_pa_s", "density_kg_m3", "fluid"}) | {"fluid": fluid}
+        return FastJSONResponse({"parameters": parameters, **study})
+
+    return Job(plan, work)
 
 
-def compare_fluids_response(request: CompareFluidsRequest, table: FluidTable) -> Response:
-    """The request's sphere in each of its fluids (default: the whole table), in one batch."""
+def compare_fluids_job(request: CompareFluidsRequest, table: FluidTable, limits: WorkLimits) -> Job:
+    """The request's sphere in each of its fluids (default: the whole table), in one batch, priced."""
     for index, fid in enumerate(request.fluids or ()):
         if fid not in table:
             raise unknown_fluid("body", ("fluids", index))
     chosen = [table[fid] for fid in (request.fluids or table)]
     template = request.system(chosen[0].viscosity_pa_s, chosen[0].density_kg_m3)
-    rows, warnings = compare_fluids(template, [(f.id, f.viscosity_pa_s, f.density_kg_m3) for f in chosen], request.duration_s)
-    for row, fluid in zip(rows, chosen, strict=True):
-        row["name"] = fluid.name
-        row["temperature_c"] = fluid.temperature_c
-    return FastJSONResponse({"parameters": _parameters(request, set()), "fluids": rows, "warnings": warnings})
+    fluids = [(f.id, f.viscosity_pa_s, f.density_kg_m3) for f in chosen]
+    cost = compare_fluids_cost(template, fluids, request.duration_s, limits)
+
+    def work(cancel: np.ndarray) -> Response:
+        rows, warnings = compare_fluids(template, fluids, request.duration_s, limits, cancel)
+        for row, fluid in zip(rows, chosen, strict=True):
+            row["name"] = fluid.name
+            row["temperature_c"] = fluid.temperature_c
+        return FastJSONResponse({"parameters": _parameters(request, set()), "fluids": rows, "warnings": warnings})
+
+    return Job(cost, work)
 
 
 def critical_damping_response(request: CriticalDampingRequest, table: FluidTable) -> Response:

@@ -330,6 +330,12 @@ class SimulationQuery(SimulationRequest):
 
     model_config = ConfigDict(strict=False)
 
+    @field_validator("methods", mode="before")
+    @classmethod
+    def _one_string(cls, value: Any) -> Any:
+        """``methods=rk4,exact`` read as one string (not through the framework's repeated parameters) is a list too."""
+        return [value] if isinstance(value, str) else value
+
 
 class ConvergenceRequest(SphereFields, FluidFields, MethodList):
     """A work-precision study: fixed-step methods over a ladder of steps, adaptive ones over a ladder of tolerances."""
@@ -370,9 +376,7 @@ class ConvergenceRequest(SphereFields, FluidFields, MethodList):
 class CompareFluidsRequest(SphereFields):
     """The same sphere and spring in many fluids, for one duration."""
 
-    model_config = ConfigDict(
-        json_schema_extra={"examples": [{"fluids": ["water", "glycerin", "blood", "honey"], "drag": "quadratic"}]}
-    )
+    model_config = ConfigDict(json_schema_extra={"examples": [{"fluids": ["water", "glycerin", "blood", "honey"], "drag": "quadratic"}]})
 
     duration_s: float = duration_field()
     fluids: list[Identifier] | None = Field(
@@ -616,6 +620,15 @@ class Health(BaseModel):
     version: str
     fluids: int
     methods: list[str]
+
+
+class Readiness(BaseModel):
+    """Readiness: whether the service has warmed up and is not shutting down."""
+
+    model_config = ConfigDict(json_schema_extra={"examples": [{"ready": True, "version": "0.2.0"}]})
+
+    ready: bool
+    version: str
 
 
 REQUEST_MODELS: tuple[type[BaseModel], ...] = (SimulationRequest, ConvergenceRequest, CompareFluidsRequest, CriticalDampingRequest)

@@ -6,6 +6,7 @@ start with one line naming the variable and what it accepts (:class:`SettingsErr
 
 from __future__ import annotations
 
+import ipaddress
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -19,10 +20,18 @@ DEFAULT_HOST = "127.0.0.1"  # loopback unless asked: a fresh install is not expo
 DEFAULT_PORT = 8000
 PORT_MIN, PORT_MAX = 1, 65_535  # the TCP port range
 DEFAULT_MAX_RUNNING = 2  # simulations computing at once: one per core of the machines this runs on
-DEFAULT_MAX_WAITING = 32  # simulations queued behind them before the service answers 503
 MAX_CONCURRENCY = 1024  # beyond this a queue only hides overload
-DEFAULT_RATE_LIMIT_PER_MINUTE = 600  # per client: ten simulations a second is generous for a person or a script
+DEFAULT_CPU_BUDGET_S = 1.0  # CPU seconds one request may cost (estimated before it runs): a second of one core
+MAX_CPU_BUDGET_S = 60.0  # a request costing more belongs to a batch job, not an HTTP answer
+DEFAULT_MAX_WAITING_CPU_S = 2.0  # estimated CPU seconds queued before 503: the queue drains in about a second on 2 cores
+MAX_WAITING_CPU_S = 3600.0
+DEFAULT_CLIENT_SHARE = 0.5  # a client may use half the machine's computing on average: the other half stays for the rest
+DEFAULT_CLIENT_BURST_S = 10.0  # ... and save up this many seconds of that share for a burst (a page's study, a sweep of runs)
+MAX_CLIENT_BURST_S = 3600.0
+DEFAULT_RATE_LIMIT_PER_MINUTE = 6000  # requests per client address: 30 browsers of one classroom behind one address fit
 RATE_LIMIT_MAX_PER_MINUTE = 1_000_000
+DEFAULT_REQUEST_TIMEOUT_S = 10.0  # a request's body must arrive within this (slow clients are cut off with 408)
+MAX_WORKERS = 64  # web worker processes; far above the cores of any one machine this runs on
 
 
 class SettingsError(ValueError):
@@ -36,17 +45,41 @@ class Settings(BaseSettings):
 
     host: str = Field(DEFAULT_HOST, min_length=1, description="Address to listen on.")
     port: int = Field(DEFAULT_PORT, ge=PORT_MIN, le=PORT_MAX, description="TCP port.")
-    max_running: int = Field(DEFAULT_MAX_RUNNING, ge=1, le=MAX_CONCURRENCY, description="Simulations computing at once.")
-    max_waiting: int = Field(DEFAULT_MAX_WAITING, ge=0, le=MAX_CONCURRENCY, description="Simulations queued behind them.")
+    max_running: int = Field(DEFAULT_MAX_RUNNING, ge=1, le=MAX_CONCURRENCY, description="Simulations computing at once (per process).")
+    cpu_budget_s: float = Field(DEFAULT_CPU_BUDGET_S, gt=0, le=MAX_CPU_BUDGET_S, description="Estimated CPU seconds one request may cost.")
+    max_waiting_cpu_s: float = Field(
+        DEFAULT_MAX_WAITING_CPU_S, ge=0, le=MAX_WAITING_CPU_S, description="Estimated CPU seconds of work queued before 503."
+    )
+    client_share: float = Field(DEFAULT_CLIENT_SHARE, gt=0, le=1, description="Share of the computing one client may use on average.")
+    client_burst_s: float = Field(
+        DEFAULT_CLIENT_BURST_S, gt=0, le=MAX_CLIENT_BURST_S, description="Seconds of that share a client may save up for a burst."
+    )
     rate_limit_per_minute: int = Field(
         DEFAULT_RATE_LIMIT_PER_MINUTE,
         ge=0,
         le=RATE_LIMIT_MAX_PER_MINUTE,
         description="Requests a minute per client; 0 turns the limit off.",
     )
+    trusted_proxies: Annotated[tuple[str, ...], NoDecode] = Field(
+        (), description="Comma-separated addresses whose X-Forwarded-For is believed (a reverse proxy); empty: none."
+    )
+    request_timeout_s: float = Field(DEFAULT_REQUEST_TIMEOUT_S, gt=0, le=600, description="Seconds a request's body may take to arrive.")
+    workers: int = Field(1, ge=1, le=MAX_WORKERS, description="Web worker processes (python -m app).")
     cors_origins: Annotated[tuple[str, ...], NoDecode] = Field((), description="Comma-separated origins allowed by CORS; empty: CORS off.")
     fluids_file: Path = Field(DEFAULT_FLUIDS_PATH, description="The fluid table (another table in the same format, e.g. a lab's own).")
     warm_up: bool = Field(True, description="Compile or load every kernel and exercise every route before serving.")
+
+    @field_validator("trusted_proxies", mode="before")
+    @classmethod
+    def _proxies(cls, value: Any) -> Any:
+        if isinstance(value, str):
+            value = tuple(host.strip() for host in value.split(",") if host.strip())
+        for host in value:
+            try:
+                ipaddress.ip_network(str(host), strict=False)
+            except ValueError:
+                raise ValueError(f"must list IP addresses or networks, got {host!r}") from None
+        return value
 
     @field_validator("cors_origins", mode="before")
     @classmethod
@@ -78,7 +111,9 @@ def _one_line(exc: ValidationError) -> str:
         low = getattr(rule, "ge", low)
         high = getattr(rule, "le", high)
     got = error.get("input")
-    if error["type"] in ("greater_than_equal", "less_than_equal") and low is not None and high is not None:
+    for rule in field.metadata if field else ():
+        low = getattr(rule, "gt", None) if low is None else low
+    if error["type"] in ("greater_than_equal", "less_than_equal", "greater_than") and low is not None and high is not None:
         return f"{variable} must be between {low} and {high}, got {got}"
     if error["type"] == "int_parsing":
         return f"{variable} must be a whole number, got {got!r}"

@@ -45,7 +45,7 @@ class Quadratic(DragLaw):
     reynolds_range = (NEWTON_REYNOLDS_MIN, DRAG_CRISIS_REYNOLDS)
     priority = 3
     dynamics = Dynamics("quadratic", quadratic_acceleration)
-    cost_per_evaluation_ns = 1.0
+    cost_per_evaluation_ns = 4.0  # measured in the compiled loops (python -m bench, cost section)
     extra_inputs = ("drag_coefficient_cd",)
 
     def drag_parameters(self, system: SphereOnSpring) -> tuple[float, ...]:

@@ -60,7 +60,7 @@ class SchillerNaumann(DragLaw):
     reynolds_range = (0.0, DRAG_CRISIS_REYNOLDS)
     priority = 2
     dynamics = Dynamics("schiller_naumann", schiller_naumann_acceleration)
-    cost_per_evaluation_ns = 1.0
+    cost_per_evaluation_ns = 32.0  # measured in the compiled loops (python -m bench, cost section)
     too_fast = "overestimates the drag past the drag crisis"
 
     def drag_parameters(self, system: SphereOnSpring) -> tuple[float, ...]:

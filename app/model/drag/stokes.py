@@ -49,7 +49,7 @@ class Stokes(DragLaw):
     reynolds_range = (0.0, STOKES_REYNOLDS_LIMIT)
     priority = 1
     dynamics = LINEAR_DYNAMICS
-    cost_per_evaluation_ns = 1.0
+    cost_per_evaluation_ns = 2.0  # measured in the compiled loops (python -m bench, cost section)
 
     def drag_parameters(self, system: SphereOnSpring) -> tuple[float, ...]:
         return (stokes_coefficient_kg_per_s(system) / system.effective_mass_kg,)

@@ -79,7 +79,7 @@ class UnsteadyStokes(DragLaw):
     reynolds_range = (0.0, STOKES_REYNOLDS_LIMIT)
     priority = 0
     dynamics = LINEAR_DYNAMICS
-    cost_per_evaluation_ns = 1.0
+    cost_per_evaluation_ns = 2.0  # measured in the compiled loops (python -m bench, cost section)
     advantage = "The fluid's inertia matters at this frequency (the sphere is large against the viscous penetration depth)"
 
     def state(self, system: SphereOnSpring) -> LawState:

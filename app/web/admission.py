@@ -1,0 +1,229 @@
+"""Admission by cost: who may compute, how much may wait, and how much of the machine one client may take.
+
+Every computing request arrives with its estimated CPU cost (:mod:`app.simulation.cost`). It is
+
+1. charged to its client's CPU quota, a token bucket of CPU seconds (refused with 429 when empty), so
+   one client cannot take more than :attr:`Admission.client_share` of the machine;
+2. queued if the work already waiting is under ``max_waiting_cpu_s`` (refused with 503 otherwise:
+   the queue is bounded by how long it takes to drain, not by how many requests it holds);
+3. run in a worker thread, at most ``workers`` at once, with a cancel flag that is set when the client
+   goes away, so that abandoned work stops.
+
+A guard in front of the framework refuses a request with 503 before its body is read while the queue
+is full, which costs microseconds, not the parse and validation of a request that would be refused
+anyway. On shutdown the queue is closed: waiting requests and new ones get 503, running ones finish.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import ipaddress
+import math
+import random
+from collections import OrderedDict
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+import anyio
+import anyio.to_thread
+import numpy as np
+import orjson
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from app import solver
+
+T = TypeVar("T")
+IPV6_CLIENT_PREFIX = 64  # one IPv6 subscriber gets a /64; keying by full address would give each a fresh bucket per address
+MAX_TRACKED_CLIENTS = 10_000  # quota buckets kept; the least recently seen client is forgotten first
+RETRY_JITTER_S = 1.0  # Retry-After is spread over this many extra seconds ...
+RETRY_JITTER_FRACTION = 0.5  # ... and half the wait again, so that refused clients do not all return together
+MIN_WAIT_S = 1e-3  # a bucket at exactly zero waits this long for its first token
+MIN_RETRY_AFTER_S = 1  # the smallest Retry-After worth sending
+
+
+class ServiceBusyError(RuntimeError):
+    """The queue is full or closing; ``retry_after_s`` says when to come back."""
+
+    def __init__(self, detail: str, retry_after_s: int) -> None:
+        super().__init__(detail)
+        self.detail = detail
+        self.retry_after_s = retry_after_s
+
+
+class QuotaExceededError(RuntimeError):
+    """A client has used its share of the machine; ``retry_after_s`` says when it will have enough again."""
+
+    def __init__(self, detail: str, retry_after_s: int) -> None:
+        super().__init__(detail)
+        self.detail = detail
+        self.retry_after_s = retry_after_s
+
+
+def client_key(scope: Scope) -> str:
+    """Whom a request counts against: its address, or for IPv6 its /64 network."""
+    host = (scope.get("client") or ("unknown", 0))[0]
+    try:
+        address = ipaddress.ip_address(host)
+    except ValueError:
+        return str(host)
+    if address.version == 6 and not address.ipv4_mapped:
+        return str(ipaddress.ip_network(f"{address}/{IPV6_CLIENT_PREFIX}", strict=False))
+    return str(address.ipv4_mapped or address) if address.version == 6 else str(address)
+
+
+@dataclass
+class TokenBuckets:
+    """One token bucket per key: ``rate`` tokens a second up to ``burst``; ``take`` says how long until there are enough."""
+
+    rate: float
+    burst: float
+    buckets: OrderedDict[str, tuple[float, float]] = field(default_factory=OrderedDict)
+
+    def take(self, key: str, amount: float, now: float) -> float:
+        """Spend ``amount`` tokens of ``key``; 0 if any were left, else the seconds until some will be (nothing spent).
+
+        A bucket may go into debt: a request dearer than the whole burst still runs when the bucket has tokens,
+        and its client then waits the debt off, so the average stays at ``rate`` whatever the requests cost.
+        """
+        tokens, last = self.buckets.pop(key, (self.burst, now))
+        tokens = min(self.burst, tokens + (now - last) * self.rate)
+        wait = 0.0
+        if tokens > 0.0:
+            tokens -= amount
+        else:
+            wait = -tokens / self.rate + MIN_WAIT_S
+        self.buckets[key] = (tokens, now)
+        if len(self.buckets) > MAX_TRACKED_CLIENTS:
+            self.buckets.popitem(last=False)
+        return wait
+
+
+def _retry_after(seconds: float) -> int:
+    jitter = random.uniform(0.0, RETRY_JITTER_S + RETRY_JITTER_FRACTION * seconds)
+    return max(MIN_RETRY_AFTER_S, math.ceil(seconds + jitter))
+
+
+class Admission:
+    """The service's compute queue: ``workers`` running, at most ``max_waiting_cpu_s`` of estimated work waiting."""
+
+    def __init__(self, workers: int, max_waiting_cpu_s: float, client_share: float, client_burst_s: float) -> None:
+        self.workers = workers
+        self.max_waiting_cpu_s = max_waiting_cpu_s
+        self.client_share = client_share
+        self.quotas = TokenBuckets(rate=client_share * workers, burst=client_share * workers * client_burst_s)
+        self._limiter = anyio.CapacityLimiter(workers)
+        self.waiting = 0
+        self.waiting_cpu_s = 0.0
+        self.running = 0
+        self.closing = False
+        self._waiters: set[anyio.CancelScope] = set()
+
+    # --- the cheap check, before the body is read --------------------------------------------
+    def full(self) -> bool:
+        """Whether new work would be refused whatever its cost (the queue holds its limit, or is closing).
+
+        An empty queue always takes one request, however dear: the limit bounds what waits behind it.
+        """
+        return self.closing or (self.waiting > 0 and self.waiting_cpu_s >= self.max_waiting_cpu_s)
+
+    def busy_error(self) -> ServiceBusyError:
+        """The refusal of a request that cannot be queued, with a Retry-After from the time the queue takes to drain."""
+        if self.closing:
+            return ServiceBusyError("the service is shutting down; try again shortly", _retry_after(MIN_RETRY_AFTER_S))
+        drain = self.waiting_cpu_s / self.workers
+        detail = f"the service has {self.waiting} requests ({self.waiting_cpu_s:.2g} s of work) waiting; try again in a moment"
+        return ServiceBusyError(detail, _retry_after(drain))
+
+    # --- admission and the run ----------------------------------------------------------------
+    def charge(self, client: str, cost_s: float) -> None:
+        """Take ``cost_s`` from the client's CPU quota, or refuse with :class:`QuotaExceededError`."""
+        wait = self.quotas.take(client, cost_s, anyio.current_time())
+        if wait > 0.0:
+            share = f"{100 * self.client_share:g} %"
+            raise QuotaExceededError(
+                f"this client has used its share ({share}) of the service's computing time; try again in {math.ceil(wait)} s",
+                _retry_after(wait),
+            )
+
+    async def run(self, fn: Callable[[np.ndarray], T], cost_s: float, client: str, receive: Receive | None = None) -> T:
+        """Run ``fn(cancel_flag)`` in a worker thread once admitted; the flag is set if the client disconnects."""
+        if self.full() or (self.waiting and self.waiting_cpu_s + cost_s > self.max_waiting_cpu_s):
+            raise self.busy_error()
+        self.charge(client, cost_s)
+        cancel = solver.cancel_flag()
+        watcher = asyncio.ensure_future(_watch_disconnect(receive, cancel)) if receive is not None else None
+        try:
+            return await self._queued(fn, cost_s, cancel)
+        finally:
+            if watcher is not None:
+                watcher.cancel()
+
+    async def _queued(self, fn: Callable[[np.ndarray], T], cost_s: float, cancel: np.ndarray) -> T:
+        try:
+            self._limiter.acquire_nowait()  # a free worker: no wait, nothing queued
+        except anyio.WouldBlock:
+            await self._wait_for_worker(cost_s)
+        self.running += 1
+        try:
+            if cancel[0]:
+                raise solver.RunCancelledError("the client went away while waiting")
+            return await anyio.to_thread.run_sync(fn, cancel, abandon_on_cancel=False)
+        finally:
+            self.running -= 1
+            self._limiter.release()
+
+    async def _wait_for_worker(self, cost_s: float) -> None:
+        self.waiting += 1
+        self.waiting_cpu_s += cost_s
+        scope = anyio.CancelScope()
+        self._waiters.add(scope)
+        try:
+            with scope:
+                await self._limiter.acquire()
+        finally:
+            self._waiters.discard(scope)
+            self.waiting -= 1
+            self.waiting_cpu_s = max(self.waiting_cpu_s - cost_s, 0.0)
+        if scope.cancelled_caught:  # closed while waiting
+            raise self.busy_error()
+
+    def close(self) -> None:
+        """Stop admitting: waiting requests and new ones are refused with 503; running ones finish."""
+        self.closing = True
+        for scope in list(self._waiters):
+            scope.cancel()
+
+
+async def _watch_disconnect(receive: Receive, cancel: np.ndarray) -> None:
+    """Set ``cancel`` when the client disconnects (the ASGI server sends ``http.disconnect``)."""
+    while True:
+        message = await receive()
+        if message["type"] == "http.disconnect":
+            cancel[0] = 1
+            return
+
+
+class AdmissionGuard:
+    """Refuse computing requests with 503 before their body is read while the queue is full or closing."""
+
+    def __init__(self, app: ASGIApp, admission: Admission, paths: frozenset[str]) -> None:
+        self.app = app
+        self.admission = admission
+        self.paths = paths
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http" and scope["path"] in self.paths and self.admission.full():
+            error = self.admission.busy_error()
+            await send_json(send, 503, {"detail": error.detail}, [(b"retry-after", str(error.retry_after_s).encode())])
+            return
+        await self.app(scope, receive, send)
+
+
+async def send_json(send: Send, status: int, body: dict[str, Any], extra: list[tuple[bytes, bytes]] | None = None) -> None:
+    """Send a small JSON response straight through ASGI."""
+    payload = orjson.dumps(body)
+    headers = [(b"content-type", b"application/json"), (b"content-length", str(len(payload)).encode()), *(extra or [])]
+    start: Message = {"type": "http.response.start", "status": status, "headers": headers}
+    await send(start)
+    await send({"type": "http.response.body", "body": payload})

@@ -1,0 +1,139 @@
+"""Every request's work is estimated before it starts: the estimate bounds what runs really cost, and refusals are cheap.
+
+CPU is measured as process time around a run in this process, never as a wall-clock limit. The margins
+are wide on purpose: the estimate is an upper bound (it must not fall far below the truth) that should
+not be absurdly pessimistic either.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import pytest
+
+from app.model.fluids import load_fluid_table
+from app.simulation.budget import WorkLimits
+from app.simulation.errors import RefusedError
+from app.solver import cancel_flag
+from app.web.runs import compare_fluids_job, convergence_job, simulation_job
+from app.web.schemas import CompareFluidsRequest, ConvergenceRequest, SimulationQuery
+from app.web.warmup import warm_kernels
+
+TABLE = load_fluid_table()
+LIMITS = WorkLimits()
+UNDER_ESTIMATE_FACTOR = 1.2  # a run may cost at most this much more than its estimate (the runtime headroom)...
+UNDER_ESTIMATE_SLACK_S = 3e-3  # ... plus this, for the request path's own jitter
+OVER_ESTIMATE_FACTOR = 200.0  # and the estimate may be at most this pessimistic (SciPy's implicit methods are the worst)
+OVER_ESTIMATE_SLACK_S = 0.02
+REFUSAL_CPU_S = 0.01  # a refused request is refused in under 10 ms, with nothing integrated
+
+
+@pytest.fixture(scope="module", autouse=True)
+def warm() -> None:
+    """Kernels compiled (or loaded) as at the service's start, so that the CPU measured is the request's own."""
+    warm_kernels()
+
+
+def _cpu(fn: Any) -> tuple[Any, float]:
+    started = time.process_time()
+    result = fn()
+    return result, time.process_time() - started
+
+
+QUERIES = [
+    {},
+    {"fluid": "glycerin"},
+    {"fluid": "honey", "methods": "euler,semi_implicit_euler,rk4,exact", "time_step_s": 1e-4, "duration_s": 20},
+    {"fluid": "water", "drag": "quadratic", "methods": "rk4,rk45,dop853,reference", "time_step_s": 1e-3},
+    {"fluid": "glycerin", "drag": "schiller_naumann", "methods": "rk4,reference", "time_step_s": 1e-4, "duration_s": 50},
+    {"fluid": "water", "methods": "rk45,dop853", "rtol": 1e-12, "atol": 1e-15, "duration_s": 500},
+    {"fluid": "glycerin", "methods": "radau,bdf,lsoda", "rtol": 1e-6, "duration_s": 10},
+    {"fluid": "water", "methods": "radau", "rtol": 1e-8, "duration_s": 5},
+    {"fluid": "olive_oil", "drag": "unsteady_stokes", "methods": "rk4,rk45,exact", "max_points": 10000, "duration_s": 100},
+    {"mass_kg": 1e-5, "radius_m": 1e-3, "spring_constant_n_per_m": 1.0, "fluid": "honey", "methods": "rk45,radau", "duration_s": 100},
+    {"fluid": "air", "methods": "euler,rk4,exact", "energy_terms": "true", "max_points": 10000, "duration_s": 200, "time_step_s": 1e-3},
+]
+
+
+@pytest.mark.parametrize("query", QUERIES, ids=[str(i) for i in range(len(QUERIES))])
+def test_the_estimate_bounds_what_a_run_costs(query: dict[str, Any]) -> None:
+    job = simulation_job(SimulationQuery.model_validate(query), TABLE, "query", "", LIMITS)
+    _, measured = _cpu(lambda: job.work(cancel_flag()))
+    estimate = job.cost.seconds
+    assert measured <= UNDER_ESTIMATE_FACTOR * estimate + UNDER_ESTIMATE_SLACK_S, (job.cost.parts, measured)
+    assert estimate <= OVER_ESTIMATE_FACTOR * measured + OVER_ESTIMATE_SLACK_S, (job.cost.parts, measured)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: convergence_job(ConvergenceRequest.model_validate({"fluid": "glycerin"}), TABLE, LIMITS),
+        lambda: convergence_job(
+            ConvergenceRequest.model_validate({"fluid": "water", "drag": "quadratic", "duration_s": 5.0}), TABLE, LIMITS
+        ),
+        lambda: compare_fluids_job(CompareFluidsRequest.model_validate({}), TABLE, LIMITS),
+        lambda: compare_fluids_job(CompareFluidsRequest.model_validate({"drag": "schiller_naumann", "duration_s": 100.0}), TABLE, LIMITS),
+    ],
+    ids=["convergence-linear", "convergence-quadratic", "compare-linear", "compare-nonlinear"],
+)
+def test_the_studies_estimates_bound_their_cost(make: Any) -> None:
+    job = make()
+    _, measured = _cpu(lambda: job.work(cancel_flag()))
+    assert measured <= UNDER_ESTIMATE_FACTOR * job.cost.seconds + UNDER_ESTIMATE_SLACK_S, (job.cost.parts, measured)
+    assert job.cost.seconds <= OVER_ESTIMATE_FACTOR * measured + OVER_ESTIMATE_SLACK_S, (job.cost.parts, measured)
+
+
+def _largest_valid(base: dict[str, Any], field: str, low: float, high: float) -> dict[str, Any]:
+    """The request with ``field`` as large as the estimate allows (bisection in log scale)."""
+    for _ in range(40):
+        middle = (low * high) ** 0.5
+        try:
+            simulation_job(SimulationQuery.model_validate(base | {field: middle}), TABLE, "query", "", LIMITS)
+            low = middle
+        except RefusedError:
+            high = middle
+    return base | {field: low}
+
+
+WORST_FAMILIES = [
+    ({"methods": "euler,semi_implicit_euler,rk4", "max_points": 10, "time_step_s": 1e-5}, "duration_s", 1.0, 1e4),
+    ({"methods": "rk4,reference", "drag": "schiller_naumann", "max_points": 10, "time_step_s": 1e-4}, "duration_s", 1.0, 1e4),
+    ({"methods": "rk45,dop853", "rtol": 1e-12, "atol": 1e-15, "max_points": 10}, "duration_s", 1.0, 1e4),
+    ({"methods": "radau,bdf,lsoda", "rtol": 1e-8, "atol": 1e-11, "max_points": 10}, "duration_s", 0.01, 1e4),
+    ({"methods": "rk45", "mass_kg": 1e-6, "spring_constant_n_per_m": 1e6, "max_points": 10}, "duration_s", 0.01, 1e4),
+]
+
+
+@pytest.mark.parametrize(("base", "field", "low", "high"), WORST_FAMILIES, ids=[f[0]["methods"] for f in WORST_FAMILIES])
+def test_the_worst_valid_request_of_a_kind_stays_within_the_budget(base: dict[str, Any], field: str, low: float, high: float) -> None:
+    query = _largest_valid(base, field, low, high)
+    job = simulation_job(SimulationQuery.model_validate(query), TABLE, "query", "", LIMITS)
+    assert job.cost.seconds <= LIMITS.cpu_seconds
+    response, measured = _cpu(lambda: job.work(cancel_flag()))
+    assert response.status_code == 200
+    assert measured <= LIMITS.cpu_seconds * UNDER_ESTIMATE_FACTOR + 0.05, (query, job.cost.parts, measured)
+    assert len(response.body) < 5_000_000
+
+
+@pytest.mark.parametrize(
+    "query",
+    [
+        {"methods": "rk4", "duration_s": 1e4, "time_step_s": 1e-7},
+        {"methods": "radau,bdf", "rtol": 1e-12, "atol": 1e-15, "duration_s": 1e4},
+        {"methods": "rk4,reference", "drag": "quadratic", "duration_s": 1e4, "time_step_s": 1e-6},
+        {"methods": "rk45", "mass_kg": 1e-6, "spring_constant_n_per_m": 1e6, "duration_s": 1e4},
+    ],
+    ids=["fixed", "implicit", "reference", "stiff"],
+)
+def test_a_request_over_the_budget_is_refused_at_once_naming_a_field(query: dict[str, Any]) -> None:
+    def attempt() -> RefusedError:
+        with pytest.raises(RefusedError) as refused:
+            simulation_job(SimulationQuery.model_validate(query), TABLE, "query", "", LIMITS)
+        return refused.value
+
+    error, cpu = _cpu(attempt)
+    assert cpu < REFUSAL_CPU_S
+    assert error.kind == "work_limit"
+    assert error.field in SimulationQuery.model_fields
+    assert "limit is 1 s" in error.message
