@@ -1,4 +1,9 @@
-"""``python -m app [--host H] [--port P]``: build the service from its settings and serve it with uvicorn."""
+"""``python -m app [--host H] [--port P] [--workers N]``: build the service from its settings and serve it with uvicorn.
+
+One process by default; ``--workers N`` runs N (each with its own compute queue, CPU quotas and
+request buckets: see README, "Serving"). uvicorn's own ``X-Forwarded-For`` handling is off: the app
+believes that header only from ``VISCOSPRING_TRUSTED_PROXIES``.
+"""
 
 from __future__ import annotations
 
@@ -7,14 +12,30 @@ import os
 import shutil
 import sys
 from pathlib import Path
+from typing import Any
 
 import uvicorn
 
 from app.model.fluids import FluidTableError
-from app.web.settings import Settings, SettingsError
+from app.web.settings import ENV_PREFIX, Settings, SettingsError
 
-GRACEFUL_SHUTDOWN_S = 10  # on SIGTERM, requests in flight get this long to finish (a simulation takes under a second)
+GRACEFUL_SHUTDOWN_S = 10  # on SIGTERM, requests in flight get this long to finish (one costs at most the CPU budget)
 PREBUILT_CACHE_ENV = "VISCOSPRING_PREBUILT_NUMBA_CACHE"  # a read-only directory of compiled kernels (the container's)
+MAX_CONNECTIONS = 512  # connections and tasks one process holds before uvicorn answers 503: well inside 1,024 file descriptors
+KEEP_ALIVE_S = 5  # an idle keep-alive connection is closed after this
+LOG_FORMAT = "%(asctime)s %(levelname)s %(name)s [%(request_id)s] %(message)s"
+LOG_CONFIG: dict[str, Any] = {
+    "version": 1,
+    "disable_existing_loggers": False,
+    "filters": {"request_id": {"()": "app.web.middleware.RequestIdFilter"}},
+    "formatters": {"plain": {"format": LOG_FORMAT}},
+    "handlers": {"stderr": {"class": "logging.StreamHandler", "formatter": "plain", "filters": ["request_id"], "stream": "ext://sys.stderr"}},
+    "loggers": {
+        "viscospring": {"handlers": ["stderr"], "level": "INFO", "propagate": False},
+        "uvicorn": {"handlers": ["stderr"], "level": "INFO", "propagate": False},
+        "uvicorn.error": {"level": "INFO"},
+    },
+}
 
 
 def prepare_numba_cache() -> None:
@@ -41,16 +62,35 @@ def main(argv: list[str] | None = None) -> int:
         parser = argparse.ArgumentParser(prog="python -m app", description="Serve viscospring.")
         parser.add_argument("--host", default=defaults.host, help=f"address to listen on (env VISCOSPRING_HOST, default {defaults.host})")
         parser.add_argument("--port", type=int, default=defaults.port, help=f"TCP port (env VISCOSPRING_PORT, default {defaults.port})")
+        parser.add_argument(
+            "--workers", type=int, default=defaults.workers, help=f"web worker processes (env VISCOSPRING_WORKERS, default {defaults.workers})"
+        )
         args = parser.parse_args(argv)
-        settings = Settings.load(host=args.host, port=args.port)
+        settings = Settings.load(host=args.host, port=args.port, workers=args.workers)
         prepare_numba_cache()
         from app.main import create_app  # after the settings: a bad setting is reported before anything is imported
 
-        app = create_app(settings)
+        app = create_app(settings)  # in every case: a bad fluid table stops the start here, with one line
     except (SettingsError, FluidTableError) as exc:
         print(f"viscospring: {exc}", file=sys.stderr)
         return 2
-    uvicorn.run(app, host=settings.host, port=settings.port, server_header=False, timeout_graceful_shutdown=GRACEFUL_SHUTDOWN_S)
+    options: dict[str, Any] = {
+        "host": settings.host,
+        "port": settings.port,
+        "server_header": False,
+        "proxy_headers": False,
+        "access_log": False,
+        "log_config": LOG_CONFIG,
+        "limit_concurrency": MAX_CONNECTIONS,
+        "timeout_keep_alive": KEEP_ALIVE_S,
+        "timeout_graceful_shutdown": GRACEFUL_SHUTDOWN_S,
+    }
+    if settings.workers == 1:
+        uvicorn.run(app, **options)
+        return 0
+    # Worker processes build their own app from the environment: hand them the settings the flags gave.
+    os.environ.update({f"{ENV_PREFIX}HOST": settings.host, f"{ENV_PREFIX}PORT": str(settings.port), f"{ENV_PREFIX}WORKERS": "1"})
+    uvicorn.run("app.main:create_app", factory=True, workers=settings.workers, **options)
     return 0
 
 

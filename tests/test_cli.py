@@ -27,9 +27,12 @@ def wait_healthy(url: str, process: subprocess.Popen) -> httpx.Response:
     while time.monotonic() < deadline:
         assert process.poll() is None, process.communicate()[1]
         try:
-            return httpx.get(url, timeout=2.0)
+            response = httpx.get(url, timeout=2.0)
+            if response.status_code == 200:
+                return response
         except httpx.TransportError:
-            time.sleep(0.1)
+            pass
+        time.sleep(0.1)
     pytest.fail(f"no answer from {url}")
 
 
@@ -83,3 +86,84 @@ def test_a_broken_fluid_table_stops_the_start_with_one_line(tmp_path: Path, cont
     assert len(lines) == 1, result.stderr
     assert lines[0].startswith("viscospring: ")
     assert words in lines[0]
+
+
+def _start(port: int, *extra: str, env: dict[str, str] | None = None) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "app", "--port", str(port), *extra],
+        cwd=ROOT,
+        env={**os.environ, "VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", **(env or {})},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def test_sigterm_answers_the_queue_with_503_and_lets_the_running_finish() -> None:
+    """Forty queued runs, then SIGTERM: each gets 200 (it ran) or 503 with Retry-After (it waited), never a 500."""
+    import signal
+    import threading
+
+    port = free_port()
+    process = _start(
+        port, env={"VISCOSPRING_MAX_WAITING_CPU_S": "3600", "VISCOSPRING_CLIENT_SHARE": "1", "VISCOSPRING_CLIENT_BURST_S": "3600"}
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        wait_healthy(f"{base}/readyz", process)
+        slow = f"{base}/simulate?methods=radau,bdf&rtol=1e-7&atol=1e-10&duration_s=10&max_points=10"
+        results: list[httpx.Response | Exception] = []
+
+        def call() -> None:
+            try:
+                results.append(httpx.get(slow, timeout=30.0))
+            except httpx.HTTPError as exc:
+                results.append(exc)
+
+        threads = [threading.Thread(target=call) for _ in range(40)]
+        for thread in threads:
+            thread.start()
+        time.sleep(1.0)
+        process.send_signal(signal.SIGTERM)
+        for thread in threads:
+            thread.join(timeout=30.0)
+        process.communicate(timeout=30)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    statuses = [r.status_code for r in results if isinstance(r, httpx.Response)]
+    assert len(statuses) == 40, [r for r in results if not isinstance(r, httpx.Response)]
+    assert set(statuses) <= {200, 503}, statuses
+    assert statuses.count(200) >= 1
+    assert statuses.count(503) >= 10
+    assert all("retry-after" in r.headers for r in results if isinstance(r, httpx.Response) and r.status_code == 503)
+    assert process.returncode in (0, -15)  # uvicorn re-raises the signal it caught once it has shut down
+
+
+def test_two_workers_serve_and_each_reports_its_metrics() -> None:
+    port = free_port()
+    process = _start(port, "--workers", "2")
+    base = f"http://127.0.0.1:{port}"
+    try:
+        wait_healthy(f"{base}/readyz", process)
+        assert httpx.get(f"{base}/simulate?max_points=10", timeout=10.0).status_code == 200
+        assert "viscospring_requests_total" in httpx.get(f"{base}/metrics", timeout=10.0).text
+    finally:
+        process.terminate()
+        process.communicate(timeout=30)
+
+
+def test_the_log_names_each_request_by_its_id() -> None:
+    port = free_port()
+    process = _start(port)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        wait_healthy(f"{base}/healthz", process)
+        response = httpx.get(f"{base}/fluids/water", headers={"x-request-id": "trace-7"}, timeout=10.0)
+        assert response.headers["x-request-id"] == "trace-7"
+    finally:
+        process.terminate()
+        _, stderr = process.communicate(timeout=30)
+    line = next(line for line in stderr.splitlines() if "/fluids/water" in line)
+    assert "[trace-7]" in line
+    assert " 200 " in line
