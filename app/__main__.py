@@ -29,7 +29,9 @@ LOG_CONFIG: dict[str, Any] = {
     "disable_existing_loggers": False,
     "filters": {"request_id": {"()": "app.web.middleware.RequestIdFilter"}},
     "formatters": {"plain": {"format": LOG_FORMAT}},
-    "handlers": {"stderr": {"class": "logging.StreamHandler", "formatter": "plain", "filters": ["request_id"], "stream": "ext://sys.stderr"}},
+    "handlers": {
+        "stderr": {"class": "logging.StreamHandler", "formatter": "plain", "filters": ["request_id"], "stream": "ext://sys.stderr"}
+    },
     "loggers": {
         "viscospring": {"handlers": ["stderr"], "level": "INFO", "propagate": False},
         "uvicorn": {"handlers": ["stderr"], "level": "INFO", "propagate": False},
@@ -63,7 +65,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.add_argument("--host", default=defaults.host, help=f"address to listen on (env VISCOSPRING_HOST, default {defaults.host})")
         parser.add_argument("--port", type=int, default=defaults.port, help=f"TCP port (env VISCOSPRING_PORT, default {defaults.port})")
         parser.add_argument(
-            "--workers", type=int, default=defaults.workers, help=f"web worker processes (env VISCOSPRING_WORKERS, default {defaults.workers})"
+            "--workers",
+            type=int,
+            default=defaults.workers,
+            help=f"web worker processes (env VISCOSPRING_WORKERS, default {defaults.workers})",
         )
         args = parser.parse_args(argv)
         settings = Settings.load(host=args.host, port=args.port, workers=args.workers)

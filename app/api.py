@@ -109,13 +109,15 @@ async def simulate_get(
     query: Annotated[SimulationQuery, Query()], request: Request, fluids: Fluids, compute: Computing, accept: Accept = ""
 ) -> Response:
     """Simulate the sphere on its spring, parameters as query fields (e.g. `?fluid=glycerin&methods=rk4,exact`)."""
-    return await compute.submit(request, simulation_job(query, fluids, "query", accept, compute.limits))
+    key = compute.simulation_key(query, accept)
+    return await compute.answer(request, key, lambda: simulation_job(query, fluids, "query", accept, compute.limits))
 
 
 @router.post("/simulate", response_model=SimulationResponse, responses=_SIMULATE_RESPONSES | _TOO_LARGE, tags=["simulation"])
 async def simulate_post(body: SimulationRequest, request: Request, fluids: Fluids, compute: Computing, accept: Accept = "") -> Response:
     """Simulate the sphere on its spring, parameters as a JSON body (the same fields as the GET query)."""
-    return await compute.submit(request, simulation_job(body, fluids, "body", accept, compute.limits))
+    key = compute.simulation_key(body, accept)
+    return await compute.answer(request, key, lambda: simulation_job(body, fluids, "body", accept, compute.limits))
 
 
 @router.post("/convergence", response_model=ConvergenceResponse, responses=_STUDY_RESPONSES, tags=["studies"])

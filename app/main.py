@@ -33,6 +33,7 @@ from app.model.fluids import load_fluid_table
 from app.simulation.budget import WorkLimits
 from app.web import bounds
 from app.web.admission import Admission, AdmissionGuard
+from app.web.cache import ResponseCache
 from app.web.errors import field_ranges, install_error_handlers
 from app.web.metrics import Metrics
 from app.web.middleware import BodyLimit, RateLimit, RequestContext, SecurityHeaders, docs_csp
@@ -46,6 +47,8 @@ STATIC_DIR = Path(__file__).with_name("static")
 METHOD_NOT_ALLOWED = 405
 FLUID_ID_FIELDS = ("fluid", "fluids")  # request properties that name table fluids; the document lists the table's ids
 COMPUTING_TAGS = ("simulation", "studies")  # routes under these tags queue work; the guard refuses them early when full
+MIB = 1024 * 1024
+MAX_CACHED_ANSWER_BYTES = 4 * MIB  # a 10,001-point answer of four methods is about 2.5 MB; larger ones are recomputed
 log = logging.getLogger("viscospring")
 
 DESCRIPTION = """
@@ -103,7 +106,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.fluids = fluids
     app.state.metrics = metrics
     app.state.ready = False
-    app.state.compute = Compute(WorkLimits(settings.cpu_budget_s), admission)
+    cache = ResponseCache(settings.response_cache_mb * MIB, MAX_CACHED_ANSWER_BYTES)
+    app.state.compute = Compute(WorkLimits(settings.cpu_budget_s), admission, cache)
     metrics.queue_depth.set_function(lambda: admission.waiting)
     metrics.queue_cpu.set_function(lambda: admission.waiting_cpu_s)
     metrics.running.set_function(lambda: admission.running)

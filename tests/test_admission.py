@@ -28,7 +28,7 @@ def test_a_client_that_uses_up_its_share_gets_429_and_others_do_not() -> None:
 
     async def go() -> tuple[list[httpx.Response], httpx.Response]:
         async with _client(app, "10.0.0.1") as greedy, _client(app, "10.0.0.2") as other:
-            mine = [await greedy.get("/simulate?max_points=10") for _ in range(30)]
+            mine = [await greedy.get(f"/simulate?max_points={10 + i}") for i in range(30)]  # distinct: none from the cache
             return mine, await other.get("/simulate?max_points=10")
 
     mine, theirs = asyncio.run(go())
@@ -202,3 +202,37 @@ def test_readiness_metrics_and_request_ids() -> None:
     assert 'viscospring_requests_total{route="/healthz",status="200"}' in text
     assert 'viscospring_refusals_total{reason="invalid"} 1.0' in text
     assert "viscospring_queue_waiting_cpu_seconds" in text
+
+
+def test_a_repeated_run_is_answered_from_the_cache_with_the_same_bytes() -> None:
+    app = build_app()
+
+    async def go() -> list[httpx.Response]:
+        async with _client(app) as client:
+            first = await client.get("/simulate?fluid=glycerin&max_points=50")
+            same = await client.post("/simulate", json={"fluid": "glycerin", "max_points": 50, "mass_kg": 0.5})
+            other = await client.get("/simulate?fluid=glycerin&max_points=51")
+            csv = await client.get("/simulate?fluid=glycerin&max_points=50", headers={"accept": "text/csv"})
+            return [first, same, other, csv]
+
+    first, same, other, csv = asyncio.run(go())
+    assert first.headers["x-cache"] == "miss"
+    assert same.headers["x-cache"] == "hit"  # the same fields by POST, defaults spelled out: one entry
+    assert same.content == first.content
+    assert same.headers["x-estimated-cpu-seconds"] == first.headers["x-estimated-cpu-seconds"]
+    assert other.headers["x-cache"] == "miss"
+    assert csv.headers["x-cache"] == "miss"
+    assert csv.headers["content-type"].startswith("text/csv")
+
+
+def test_the_cache_stays_within_its_size() -> None:
+    from app.web.cache import CachedAnswer, ResponseCache
+
+    cache = ResponseCache(max_bytes=100, max_entry_bytes=60)
+    for i in range(10):
+        cache.put(bytes([i]), CachedAnswer(b"x" * 40, "application/json", ()))
+    cache.put(b"big", CachedAnswer(b"x" * 61, "application/json", ()))
+    assert cache.size <= 100
+    assert cache.get(b"big") is None
+    assert cache.get(bytes([9])) is not None
+    assert cache.get(bytes([0])) is None

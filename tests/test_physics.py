@@ -179,3 +179,19 @@ def test_decay_time_is_the_e_folding_time_in_every_damped_regime() -> None:
     late = 5.0 * tau
     assert float(system.exact(late)[0]) / float(system.exact(late + tau)[0]) == pytest.approx(math.e, rel=1e-6)
     assert tau > 100 * 2 * system.mass_kg / system.stokes_drag_coefficient_kg_per_s
+
+
+def test_the_closed_form_peak_speed_is_the_sampled_maximum() -> None:
+    """The peak |v| from the extremum's exact time, against the maximum over a dense grid, in every regime and near zeta = 1."""
+    from app.model.closed_form import free_motion, peak_speeds
+
+    rng = np.random.default_rng(20240613)
+    for _ in range(400):
+        w0 = 10 ** rng.uniform(-2, 3)
+        zeta = 1 + rng.choice([-1, 1]) * 10 ** rng.uniform(-13, -3) if rng.random() < 0.2 else 10 ** rng.uniform(-4, 2)
+        x0, v0 = rng.uniform(-1, 1), (rng.uniform(-1, 1) * w0 if rng.random() < 0.7 else 0.0)
+        duration = 10 ** rng.uniform(-2, 3) / w0
+        t = np.union1d(np.linspace(0, duration, 100_001), np.geomspace(duration * 1e-12, duration, 10_001))
+        sampled = np.abs(free_motion(t, x0, v0, zeta * w0, w0)[1]).max()
+        peak = peak_speeds(duration, [x0], [v0], [zeta * w0], [w0])[0]
+        assert sampled * (1 - 1e-12) <= peak <= sampled * (1 + 1e-3) + 1e-300, (w0, zeta, x0, v0, duration)

@@ -15,8 +15,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-SPEED_SEARCH_SAMPLES = 513  # samples per grid when bracketing the peak speed; refined afterwards
-SPEED_SEARCH_DECADES = 9  # the log-spaced grid reaches 1e-9 of the window, below any time scale
+NEGLIGIBLE_PHASE = 1e-8  # wd t below this is indistinguishable from the critically damped limit
 
 
 def _expm1_ratio(z: np.ndarray) -> np.ndarray:
@@ -57,32 +56,44 @@ def free_motion(
     return x0 * e + (v0 + gamma * x0) * f, v0 * e - (gamma * v0 + w0 * w0 * x0) * f
 
 
+def speed_extremum_time(x0: npt.ArrayLike, v0: npt.ArrayLike, gamma: npt.ArrayLike, w0: npt.ArrayLike) -> np.ndarray:
+    """The first time ``t > 0`` at which ``v'(t) = 0`` [s] (``inf`` if there is none), for each system.
+
+    ``v' = -alpha E + beta F`` with ``alpha = 2 gamma v0 + w0^2 x0`` and ``beta = (2 gamma^2 - w0^2) v0 + gamma w0^2 x0``
+    (differentiate the closed form with ``E' = -gamma E - q F``, ``F' = E - gamma F``, ``q = w0^2 - gamma^2``), so the
+    extremum solves ``S(t) / C(t) = alpha / beta``: ``tan(wd t) / wd`` below critical damping, ``t`` at it and
+    ``tanh(wp t) / wp`` above, each inverted in a form that is smooth through zeta = 1.
+    """
+    x0, v0, gamma, w0 = (np.asarray(a, dtype=np.float64) for a in (x0, v0, gamma, w0))
+    q = (w0 - gamma) * (w0 + gamma)
+    wd = np.sqrt(np.maximum(q, 0.0))
+    wp = np.sqrt(np.maximum(-q, 0.0))
+    alpha = 2.0 * gamma * v0 + w0 * w0 * x0
+    beta = (2.0 * gamma * gamma - w0 * w0) * v0 + gamma * w0 * w0 * x0
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        theta = np.mod(np.arctan2(alpha * wd, beta), math.pi)
+        theta = np.where(theta == 0.0, math.pi, theta)
+        safe_wd = np.where(wd > 0.0, wd, 1.0)
+        under = np.where(theta < math.pi, theta / safe_wd, math.pi / safe_wd)
+        # theta / wd -> alpha / beta as wd -> 0 when alpha / beta > 0: take that limit where wd is negligible
+        ratio = alpha / beta
+        tiny = wd * np.abs(ratio) < NEGLIGIBLE_PHASE
+        under = np.where(tiny & (ratio > 0.0), ratio, under)
+        z = wp * ratio
+        safe_z = np.where((z > 0.0) & (z < 1.0), z, 0.5)
+        over = np.where((ratio > 0.0) & (z < 1.0), ratio * np.where(z > 0.0, np.arctanh(safe_z) / safe_z, 1.0), np.inf)
+    time = np.where(q > 0.0, under, over)
+    return np.where(np.isfinite(time) & (time > 0.0), time, np.inf)
+
+
 def peak_speeds(duration_s: float, x0: npt.ArrayLike, v0: npt.ArrayLike, gamma: npt.ArrayLike, w0: npt.ArrayLike) -> np.ndarray:
     """Largest ``|v(t)|`` [m/s] over ``[0, duration_s]`` of the free motion of each system (1-D arrays).
 
-    The speed's envelope only decays, so the peak is at t = 0 or at the first extremum: within half
-    a damped period, or at the one extremum of a non-oscillating motion. A linear and a log-spaced
-    grid over that window bracket it; a parabola through the best sample and its neighbours gives a
-    better time, where the exact speed is evaluated too.
+    The speed's envelope only decays, so the peak is at t = 0, at the first extremum of v (if it comes before
+    ``duration_s``) or, if none does, at the end: the closed form at those three times, exactly.
     """
     x0, v0, gamma, w0 = (np.atleast_1d(np.asarray(a, dtype=np.float64)) for a in (x0, v0, gamma, w0))
-    q = (w0 - gamma) * (w0 + gamma)
-    wd = np.sqrt(np.maximum(q, 0.0))
-    with np.errstate(divide="ignore"):
-        window = np.where(wd > 0.0, np.minimum(duration_s, math.pi / np.where(wd > 0.0, wd, 1.0)), duration_s)
-    unit = np.union1d(np.linspace(0.0, 1.0, SPEED_SEARCH_SAMPLES), np.geomspace(10.0**-SPEED_SEARCH_DECADES, 1.0, SPEED_SEARCH_SAMPLES))
-    columns = (x0[:, None], v0[:, None], gamma[:, None], w0[:, None])
-    t = window[:, None] * unit[None, :]
-    speed = np.abs(free_motion(t, *columns)[1])
-    rows = np.arange(x0.size)
-    i = np.clip(np.argmax(speed, axis=1), 1, unit.size - 2)
-    t0, t1, t2 = t[rows, i - 1], t[rows, i], t[rows, i + 1]
-    y0, y1, y2 = speed[rows, i - 1], speed[rows, i], speed[rows, i + 1]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        denominator = (t0 - t1) * (t0 - t2) * (t1 - t2)
-        a = (t2 * (y1 - y0) + t1 * (y0 - y2) + t0 * (y2 - y1)) / denominator
-        b = (t2 * t2 * (y0 - y1) + t1 * t1 * (y2 - y0) + t0 * t0 * (y1 - y2)) / denominator
-        vertex = np.clip(np.where(a < 0.0, -b / (2.0 * a), t1), t0, t2)
-    vertex = np.where(np.isfinite(vertex), vertex, t1)
-    at_vertex = np.abs(free_motion(vertex[:, None], *columns)[1][:, 0])
-    return np.maximum(speed.max(axis=1), np.where(np.isfinite(at_vertex), at_vertex, 0.0))
+    first = np.minimum(speed_extremum_time(x0, v0, gamma, w0), duration_s)
+    times = np.stack([np.zeros_like(first), first, np.full_like(first, duration_s)], axis=1)
+    speeds = np.abs(free_motion(times, x0[:, None], v0[:, None], gamma[:, None], w0[:, None])[1])
+    return np.nanmax(speeds, axis=1)

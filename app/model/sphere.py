@@ -269,15 +269,20 @@ class SphereOnSpring:
     def mechanical_energy_j(self, x: np.ndarray | float, v: np.ndarray | float) -> np.ndarray:
         """``E = m_eff v^2 / 2 + k (x - x_eq)^2 / 2`` [J]: zero at rest in equilibrium; NaN where it overflows."""
         with np.errstate(over="ignore", invalid="ignore"):
-            energy = self.kinetic_energy_j(v) + self.potential_energy_j(x)
-        return np.where(np.isfinite(energy), energy, np.nan)
+            offset = np.asarray(x, dtype=np.float64) - self.equilibrium_position_m
+            velocity = np.asarray(v, dtype=np.float64)
+            energy = 0.5 * (self.effective_mass_kg * velocity * velocity + self.spring_constant_n_per_m * offset * offset)
+        if np.ndim(energy) == 0:
+            return np.asarray(energy if math.isfinite(energy) else math.nan)
+        energy[~np.isfinite(energy)] = np.nan
+        return energy
 
-    @property
+    @cached_property
     def initial_energy_j(self) -> float:
         """Mechanical energy at t = 0 [J]."""
         return float(self.mechanical_energy_j(self.initial_position_m, self.initial_velocity_m_per_s))
 
-    @property
+    @cached_property
     def amplitude_scale_m(self) -> float:
         """Largest distance from equilibrium the free motion can reach: ``sqrt(2 E0 / k)``."""
         return math.sqrt(2.0 * self.initial_energy_j / self.spring_constant_n_per_m)

@@ -38,6 +38,7 @@ IPV6_CLIENT_PREFIX = 64  # one IPv6 subscriber gets a /64; keying by full addres
 MAX_TRACKED_CLIENTS = 10_000  # quota buckets kept; the least recently seen client is forgotten first
 RETRY_JITTER_S = 1.0  # Retry-After is spread over this many extra seconds ...
 RETRY_JITTER_FRACTION = 0.5  # ... and half the wait again, so that refused clients do not all return together
+WATCH_INTERVAL_S = 0.05  # how often a non-conforming server's receive() is asked again
 MIN_WAIT_S = 1e-3  # a bucket at exactly zero waits this long for its first token
 MIN_RETRY_AFTER_S = 1  # the smallest Retry-After worth sending
 
@@ -196,12 +197,17 @@ class Admission:
 
 
 async def _watch_disconnect(receive: Receive, cancel: np.ndarray) -> None:
-    """Set ``cancel`` when the client disconnects (the ASGI server sends ``http.disconnect``)."""
+    """Set ``cancel`` when the client disconnects (the ASGI server sends ``http.disconnect``).
+
+    After the body, a conforming server's ``receive`` waits until the disconnect; one that answers at once
+    with anything else is polled at :data:`WATCH_INTERVAL_S`, never in a busy loop.
+    """
     while True:
         message = await receive()
         if message["type"] == "http.disconnect":
             cancel[0] = 1
             return
+        await asyncio.sleep(WATCH_INTERVAL_S)
 
 
 class AdmissionGuard:

@@ -24,6 +24,7 @@ from app.simulation.run import Numerics, run_cost, simulate
 from app.simulation.studies import compare_fluids, compare_fluids_cost, convergence, convergence_plan
 from app.web import bounds
 from app.web.admission import Admission, client_key
+from app.web.cache import CachedAnswer, ResponseCache
 from app.web.responses import CSV_MEDIA_TYPE, FastJSONResponse, trajectories_csv
 from app.web.schemas import (
     CUSTOM_FLUID,
@@ -50,18 +51,43 @@ class Job:
     work: Callable[[np.ndarray], Response]
 
 
+CACHE_HEADER = "x-cache"  # "hit" when the answer came from the cache, "miss" when it was computed
+CACHE_HIT_COST_S = 2e-4  # what a cached answer is charged against its client's CPU share: the lookup and the send
+CACHED_HEADERS = ("content-disposition", COST_HEADER)  # response headers kept with a cached body
+
+
 @dataclass(frozen=True)
 class Compute:
-    """The service's computing: its per-request limits and its admission queue."""
+    """The service's computing: its per-request limits, its admission queue and its cache of answers."""
 
     limits: WorkLimits
     admission: Admission
+    cache: ResponseCache
 
     async def submit(self, request: Request, job: Job) -> Response:
         """Queue ``job`` for its client and answer with its response once it has run."""
         response = await self.admission.run(job.work, job.cost.seconds, client_key(request.scope), request.receive)
         response.headers[COST_HEADER] = f"{job.cost.seconds:.3g}"
         return response
+
+    async def answer(self, request: Request, key: bytes | None, make_job: Callable[[], Job]) -> Response:
+        """The cached answer under ``key``, or the job ``make_job`` prices, run and (if it succeeds) kept under ``key``."""
+        cached = self.cache.get(key) if key is not None else None
+        if cached is not None:
+            self.admission.charge(client_key(request.scope), CACHE_HIT_COST_S)
+            return Response(cached.body, media_type=cached.media_type, headers=dict(cached.headers) | {CACHE_HEADER: "hit"})
+        response = await self.submit(request, make_job())
+        if key is not None and response.status_code == 200:
+            kept = tuple((name, response.headers[name]) for name in CACHED_HEADERS if name in response.headers)
+            self.cache.put(key, CachedAnswer(bytes(response.body), response.media_type or "application/json", kept))
+        response.headers[CACHE_HEADER] = "miss"
+        return response
+
+    def simulation_key(self, request: SimulationRequest, accept: str) -> bytes | None:
+        """The cache key of a run's answer (its encoding included), or None when the cache is off."""
+        if self.cache.max_bytes <= 0:
+            return None
+        return ResponseCache.key(request, "csv" if wants_csv(request, accept) else "json")
 
 
 def unknown_fluid(where: Where, loc: tuple[str | int, ...]) -> RequestValidationError:
@@ -118,9 +144,14 @@ def simulation_outcome(
     return {"parameters": parameters, **outcome}
 
 
+def wants_csv(request: SimulationRequest, accept: str) -> bool:
+    """Whether the run is asked for as CSV (``format=csv`` or ``Accept: text/csv``)."""
+    return request.format == "csv" or CSV_MEDIA_TYPE in accept
+
+
 def _encode(outcome: dict[str, Any], request: SimulationRequest, accept: str) -> Response:
     """The run as JSON, or as CSV when the request or its ``Accept`` header asks for it."""
-    if request.format == "csv" or CSV_MEDIA_TYPE in accept:
+    if wants_csv(request, accept):
         return Response(
             trajectories_csv(outcome["t_s"], outcome["results"]),
             media_type=CSV_MEDIA_TYPE,

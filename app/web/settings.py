@@ -31,6 +31,8 @@ MAX_CLIENT_BURST_S = 3600.0
 DEFAULT_RATE_LIMIT_PER_MINUTE = 6000  # requests per client address: 30 browsers of one classroom behind one address fit
 RATE_LIMIT_MAX_PER_MINUTE = 1_000_000
 DEFAULT_REQUEST_TIMEOUT_S = 10.0  # a request's body must arrive within this (slow clients are cut off with 408)
+DEFAULT_RESPONSE_CACHE_MB = 64  # about 330 default answers, or 25 of 10,001 points: the page's presets and shared links
+MAX_RESPONSE_CACHE_MB = 65_536
 MAX_WORKERS = 64  # web worker processes; far above the cores of any one machine this runs on
 
 
@@ -65,6 +67,9 @@ class Settings(BaseSettings):
     )
     request_timeout_s: float = Field(DEFAULT_REQUEST_TIMEOUT_S, gt=0, le=600, description="Seconds a request's body may take to arrive.")
     workers: int = Field(1, ge=1, le=MAX_WORKERS, description="Web worker processes (python -m app).")
+    response_cache_mb: int = Field(
+        DEFAULT_RESPONSE_CACHE_MB, ge=0, le=MAX_RESPONSE_CACHE_MB, description="Megabytes of answers kept for repeated runs; 0: off."
+    )
     cors_origins: Annotated[tuple[str, ...], NoDecode] = Field((), description="Comma-separated origins allowed by CORS; empty: CORS off.")
     fluids_file: Path = Field(DEFAULT_FLUIDS_PATH, description="The fluid table (another table in the same format, e.g. a lab's own).")
     warm_up: bool = Field(True, description="Compile or load every kernel and exercise every route before serving.")
