@@ -22,7 +22,7 @@ from app.simulation.methods import method_names
 from app.web.catalogue import CatalogueBody, CatalogueCache
 from app.web.errors import BusyBody, ErrorBody
 from app.web.metrics import CONTENT_TYPE as METRICS_CONTENT_TYPE
-from app.web.responses import CSV_MEDIA_TYPE, FastJSONResponse
+from app.web.responses import ARROW_MEDIA_TYPE, CSV_MEDIA_TYPE, FastJSONResponse
 from app.web.routing import JsonRoute
 from app.web.runs import (
     Compute,
@@ -71,7 +71,10 @@ _REFUSED: dict[int | str, dict[str, Any]] = {
 _SIMULATE_RESPONSES: dict[int | str, dict[str, Any]] = {
     200: {
         "description": "Trajectories of every method on one grid, final states, derived quantities and warnings.",
-        "content": {CSV_MEDIA_TYPE: {"schema": {"type": "string"}, "example": "t_s,rk4_x_m,rk4_v_m_per_s\r\n0.0,0.1,0.0\r\n"}},
+        "content": {
+            CSV_MEDIA_TYPE: {"schema": {"type": "string"}, "example": "t_s,rk4_x_m,rk4_v_m_per_s\r\n0.0,0.1,0.0\r\n"},
+            ARROW_MEDIA_TYPE: {"schema": {"type": "string", "format": "binary"}},
+        },
     },
     **_REFUSED,
     **_RATE_LIMITED,
@@ -101,7 +104,9 @@ async def computing(request: Request) -> Compute:
 
 Fluids = Annotated[FluidTable, Depends(fluid_table)]
 Computing = Annotated[Compute, Depends(computing)]
-Accept = Annotated[str, Header(description="`text/csv` asks for CSV, as `format=csv` does.")]
+Accept = Annotated[
+    str, Header(description="`text/csv` asks for CSV and `application/vnd.apache.arrow.stream` for Arrow, as `format` does.")
+]
 
 
 @router.get("/simulate", response_model=SimulationResponse, responses=_SIMULATE_RESPONSES, tags=["simulation"])

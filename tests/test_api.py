@@ -313,3 +313,22 @@ def test_energy_terms_add_up_to_the_total_and_account_for_the_loss(client) -> No
         assert np.allclose(np.array(result["dissipated_energy_j"]), system["initial_energy_j"] - total, rtol=0, atol=1e-15)
     plain = strict_json(client.get("/simulate?fluid=glycerin&methods=rk4,exact").text)
     assert "kinetic_energy_j" not in plain["results"]["rk4"]
+
+
+def test_the_arrow_stream_carries_the_same_answer_as_json(client) -> None:
+    import pyarrow as pa
+
+    query = "/simulate?fluid=glycerin&methods=euler,rk4,exact&time_step_s=0.5&max_points=100&energy_terms=true"
+    as_json = strict_json(client.get(query).text)
+    response = client.get(query, headers={"accept": "application/vnd.apache.arrow.stream"})
+    assert response.headers["content-type"] == "application/vnd.apache.arrow.stream"
+    table = pa.ipc.open_stream(response.content).read_all()
+    assert table.column("t_s").to_pylist() == as_json["t_s"]
+    for name, result in as_json["results"].items():
+        for field in ("x_m", "v_m_per_s", "energy_j", "kinetic_energy_j"):
+            assert table.column(f"{name}_{field}").to_pylist() == result[field]  # nulls where JSON has null
+    metadata = {key.decode(): json.loads(value) for key, value in table.schema.metadata.items()}
+    assert metadata["viscospring.system"] == as_json["system"]
+    assert metadata["viscospring.warnings"] == as_json["warnings"]
+    assert metadata["viscospring.results"]["rk4"]["final"] == as_json["results"]["rk4"]["final"]
+    assert client.get(query + "&format=arrow").content == response.content

@@ -25,7 +25,7 @@ from app.simulation.studies import compare_fluids, compare_fluids_cost, converge
 from app.web import bounds
 from app.web.admission import Admission, client_key
 from app.web.cache import CachedAnswer, ResponseCache
-from app.web.responses import CSV_MEDIA_TYPE, FastJSONResponse, trajectories_csv
+from app.web.responses import ARROW_MEDIA_TYPE, CSV_MEDIA_TYPE, FastJSONResponse, trajectories_arrow, trajectories_csv
 from app.web.schemas import (
     CUSTOM_FLUID,
     CompareFluidsRequest,
@@ -87,7 +87,7 @@ class Compute:
         """The cache key of a run's answer (its encoding included), or None when the cache is off."""
         if self.cache.max_bytes <= 0:
             return None
-        return ResponseCache.key(request, "csv" if wants_csv(request, accept) else "json")
+        return ResponseCache.key(request, encoding(request, accept))
 
 
 def unknown_fluid(where: Where, loc: tuple[str | int, ...]) -> RequestValidationError:
@@ -144,14 +144,21 @@ def simulation_outcome(
     return {"parameters": parameters, **outcome}
 
 
-def wants_csv(request: SimulationRequest, accept: str) -> bool:
-    """Whether the run is asked for as CSV (``format=csv`` or ``Accept: text/csv``)."""
-    return request.format == "csv" or CSV_MEDIA_TYPE in accept
+def encoding(request: SimulationRequest, accept: str) -> str:
+    """How the run is asked for: ``format``, else the ``Accept`` header (Arrow or CSV), else JSON."""
+    if request.format != "json":
+        return request.format
+    if ARROW_MEDIA_TYPE in accept:
+        return "arrow"
+    return "csv" if CSV_MEDIA_TYPE in accept else "json"
 
 
 def _encode(outcome: dict[str, Any], request: SimulationRequest, accept: str) -> Response:
-    """The run as JSON, or as CSV when the request or its ``Accept`` header asks for it."""
-    if wants_csv(request, accept):
+    """The run as JSON, or as CSV or an Arrow stream when the request or its ``Accept`` header asks for one."""
+    kind = encoding(request, accept)
+    if kind == "arrow":
+        return Response(trajectories_arrow(outcome), media_type=ARROW_MEDIA_TYPE)
+    if kind == "csv":
         return Response(
             trajectories_csv(outcome["t_s"], outcome["results"]),
             media_type=CSV_MEDIA_TYPE,

@@ -317,7 +317,11 @@ class SimulationRequest(SphereFields, FluidFields, MethodList):
         unit="count",
         description="Most intervals in the output grid: at most max_points + 1 samples, 0 and duration_s included.",
     )
-    format: Literal["json", "csv"] = Field("json", description="`csv` returns the trajectories as CSV (as does `Accept: text/csv`).")
+    format: Literal["json", "csv", "arrow"] = Field(
+        "json",
+        description="`csv` returns the trajectories as CSV (as does `Accept: text/csv`); `arrow` as an Arrow IPC stream "
+        "(as does `Accept: application/vnd.apache.arrow.stream`), the rest of the answer in its schema's metadata.",
+    )
     energy_terms: bool = Field(
         False,
         title="Energy terms",
