@@ -33,6 +33,7 @@ from app import solver
 from app.main import create_app
 from app.model.sphere import SphereOnSpring
 from app.web.settings import Settings
+from bench import serving
 
 # Every client here shares one address: the rate limit would measure itself, not the service.
 BENCH_ENV = {"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0"}
@@ -387,9 +388,20 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__)
     parser.add_argument("--quick", action="store_true", help="fewer repeats and a shorter load (about a minute in all)")
     parser.add_argument("--out", type=Path, default=RESULTS / "latest.json", help="where to write the JSON")
-    parser.add_argument("--only", nargs="*", default=None, help="run only these sections: rk4 batch adaptive endpoint http")
+    parser.add_argument("--only", nargs="*", default=None, help="run only these sections (names as in the JSON)")
     args = parser.parse_args(argv)
-    sections = {"rk4": bench_rk4, "batch": bench_batch, "adaptive": bench_adaptive, "endpoint": bench_endpoint, "http": bench_http}
+    sections = {
+        "rk4": bench_rk4,
+        "c_loop": serving.bench_c_loop,
+        "batch": bench_batch,
+        "adaptive": bench_adaptive,
+        "endpoint": bench_endpoint,
+        "http": bench_http,
+        "ratios": serving.bench_http_ratios,
+        "worst": serving.bench_worst,
+        "refusals": serving.bench_refusals,
+        "import": serving.bench_import,
+    }
     results: dict[str, Any] = {
         "machine": {
             "platform": platform.platform(),

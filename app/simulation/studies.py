@@ -41,7 +41,7 @@ ADAPTIVE_ATOL_PER_RTOL = 1e-3  # atol = rtol x 1e-3 x amplitude: the relative te
 BATCH_STEPS_PER_PERIOD = 400  # rk4 at 400 steps a period is accurate to ~1e-9 of the amplitude
 BATCH_STABILITY_FRACTION = 0.5  # half rk4's real stability limit of 2.785
 RK4_REAL_STABILITY_LIMIT = 2.785  # |h lambda| on the negative real axis
-MAX_BATCH_STEPS_PER_CASE = 200_000  # a fluid needing more is too stiff for the fixed-step comparison
+MAX_STIFF_STEPS_PER_PERIOD = 200_000  # a fluid whose stability needs more rk4 steps a period is left to radau
 RATE_FLOOR_PER_S = 1e-300  # an undamped, unsprung case has no decay rate; this keeps its step finite
 FLUID_ROW_S = 60e-6  # one fluid's row of the comparison: its derived quantities (harmonic balance for a nonlinear law)
 
@@ -211,15 +211,15 @@ def _linear_columns(systems: list[SphereOnSpring]) -> tuple[np.ndarray, np.ndarr
 
 def _batch_steps(systems: list[SphereOnSpring], duration_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Each case's rk4 step (1/400 of its period, or half rk4's stability limit), steps needed, and whether it is too stiff."""
-    steps = []
+    steps, stiff = [], []
     for system in systems:
         s, d = linearized(system, system.amplitude_scale_m * system.natural_angular_frequency_rad_per_s)
         period = 2.0 * math.pi / system.natural_angular_frequency_rad_per_s
-        fastest = max(fastest_rate_per_s(s, d), RATE_FLOOR_PER_S)
-        steps.append(min(period / BATCH_STEPS_PER_PERIOD, BATCH_STABILITY_FRACTION * RK4_REAL_STABILITY_LIMIT / fastest, duration_s))
-    h = np.array(steps)
+        stable = BATCH_STABILITY_FRACTION * RK4_REAL_STABILITY_LIMIT / max(fastest_rate_per_s(s, d), RATE_FLOOR_PER_S)
+        steps.append(min(period / BATCH_STEPS_PER_PERIOD, stable, duration_s))
+        stiff.append(period / stable > MAX_STIFF_STEPS_PER_PERIOD)
+    h, too_stiff = np.array(steps), np.array(stiff, dtype=bool)
     needed = np.ceil(duration_s / h)
-    too_stiff = needed > MAX_BATCH_STEPS_PER_CASE
     return np.where(too_stiff, duration_s, h), needed, too_stiff
 
 

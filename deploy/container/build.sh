@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Build the image with podman where no registry is reachable: a Debian base made locally by debootstrap
+# (once; it is reused while `podman image exists` says so), then the Dockerfile on top of it.
+#
+#   deploy/container/build.sh [TAG]        (default tag viscospring:test)
+#
+# The sandbox this project is built in refuses podman's default ulimits and crun's cgroup mode, so this
+# uses runc and no default ulimits; pip inside the build trusts the host's certificate bundle.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+TAG="${1:-viscospring:test}"
+BASE="localhost/debian-py:bookworm"
+export CONTAINERS_CONF="${CONTAINERS_CONF:-$(mktemp)}"
+printf '[containers]\ndefault_ulimits = []\n' > "$CONTAINERS_CONF"
+CERTS=/etc/ssl/certs/ca-certificates.crt
+
+if ! podman image exists "$BASE"; then
+  MIRROR="${DEBIAN_MIRROR:-http://deb.debian.org/debian}"
+  ROOTFS="$(mktemp -d)"
+  debootstrap --variant=minbase --include=python3,python3-venv,python3-pip,ca-certificates bookworm "$ROOTFS" "$MIRROR" >/dev/null
+  tar -C "$ROOTFS" -c . | podman import - "$BASE" >/dev/null
+  rm -rf "$ROOTFS"
+fi
+
+podman --runtime runc build --format docker --network host \
+  --volume "$CERTS:$CERTS:ro" --env "PIP_CERT=$CERTS" \
+  --build-arg "BASE_IMAGE=$BASE" -t "$TAG" .
