@@ -1,11 +1,18 @@
-"""``python -m bench.load [--seconds 60] [--clients 50]``: a bounded load test against a local uvicorn.
+"""``python -m bench.load [--seconds 20] [--scenario ...]``: bounded load tests against a local ``python -m app``.
 
-It starts the service on a free loopback port (rate limit off: every client here shares one
-address), runs ``--clients`` concurrent keep-alive clients for ``--seconds`` (and at most
-``--max-requests``), each cycling through a mix of valid simulations, fluid look-ups, bad
-requests and oversized bodies, then stops by itself. It reports per kind of request the count,
-status codes and p50/p95/p99 latency, the server's memory before and after, and fails if any
-5xx other than the deliberate 503 appears or memory grows by more than 10 %.
+Each scenario starts the service on a free loopback port with the settings it needs, runs its clients for
+``--seconds``, stops by itself and prints what it measured:
+
+* ``mix``: 50 keep-alive clients cycling through valid runs, look-ups, bad requests, oversized bodies and
+  health checks; fails on any 5xx but the deliberate 503, or memory growth over 10 %.
+* ``crowd``: 16, 50 and 200 closed-loop clients of default ``/simulate`` (the answer cache off, so every
+  request computes), first ignoring ``Retry-After`` (retrying at once), then honouring it: the served rate
+  against the 16-client one, and the share refused.
+* ``victim``: four clients sending the worst valid request of ``/simulate`` (each under its own address,
+  through the trusted-proxy setting) while one victim sends default runs: the victim's p50/p99 against its
+  own run alone.
+* ``classroom``: 30 browsers behind one school address using the page (its assets, the fluid table, a run on
+  each change, now and then a study), with the service's default limits: none may be rate-limited.
 """
 
 from __future__ import annotations
@@ -14,11 +21,15 @@ import argparse
 import asyncio
 import json
 import os
+import random
 import subprocess
 import sys
 import time
 from collections import Counter, defaultdict
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from bench.__main__ import ROOT, free_port, rss_mb, wait_until_healthy
 
@@ -34,108 +45,273 @@ MIX = (  # (label, method, path, body): one cycle of a client
     ("health", "GET", "/healthz", b""),
 )
 MAX_RSS_GROWTH = 0.10  # memory may settle, but not grow by more than a tenth under a steady load
+WORST = "/simulate?methods=euler,semi_implicit_euler,rk4&max_points=10&time_step_s=1e-5&duration_s={duration}"
+PAGE_ASSETS = ("/", "/static/app.css", "/static/main.js", "/static/form.js", "/static/results.js", "/static/player.js", "/fluids")
+CROWD_SIZES = (16, 50, 200)
+REFUSED = (429, 503)
 
 
-async def request(reader: asyncio.StreamReader, writer: asyncio.StreamWriter, method: str, path: str, body: bytes) -> tuple[int, bool]:
-    """One keep-alive HTTP/1.1 exchange; returns the status and whether the server closed the connection."""
-    head = f"{method} {path} HTTP/1.1\r\nHost: load\r\nContent-Type: application/json\r\nContent-Length: {len(body)}\r\n\r\n"
+@contextmanager
+def service(env: dict[str, str]) -> Iterator[tuple[int, subprocess.Popen]]:
+    """``python -m app`` on a free port with ``env`` on top of the environment; its port and process."""
+    port = free_port()
+    server = subprocess.Popen(
+        [sys.executable, "-m", "app", "--port", str(port)],
+        cwd=ROOT,
+        env={**os.environ, **env},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        wait_until_healthy(port, server)
+        yield port, server
+    finally:
+        server.terminate()
+        server.communicate(timeout=30)
+
+
+async def exchange(
+    reader: asyncio.StreamReader, writer: asyncio.StreamWriter, method: str, path: str, body: bytes = b"", headers: str = ""
+) -> tuple[int, dict[bytes, bytes]]:
+    """One keep-alive HTTP/1.1 exchange: the status and the response headers."""
+    head = f"{method} {path} HTTP/1.1\r\nHost: load\r\nContent-Type: application/json\r\nContent-Length: {len(body)}\r\n{headers}\r\n"
     writer.write(head.encode() + body)
     response = await reader.readuntil(b"\r\n\r\n")
     lines = response.split(b"\r\n")
     status = int(lines[0].split()[1])
-    headers = {k.strip().lower(): v.strip() for k, _, v in (line.partition(b":") for line in lines[1:] if line)}
-    await reader.readexactly(int(headers.get(b"content-length", b"0")))
-    return status, headers.get(b"connection", b"").lower() == b"close"
+    fields = {k.strip().lower(): v.strip() for k, _, v in (line.partition(b":") for line in lines[1:] if line)}
+    await reader.readexactly(int(fields.get(b"content-length", b"0")))
+    return status, fields
 
 
-async def client(port: int, deadline: float, budget: list[int], results: dict[str, list[tuple[int, float]]], offset: int) -> None:
-    reader, writer = await asyncio.open_connection("127.0.0.1", port)
-    i = offset
-    try:
-        while time.perf_counter() < deadline and budget[0] > 0:
-            budget[0] -= 1
-            label, method, path, body = MIX[i % len(MIX)]
-            i += 1
-            started = time.perf_counter()
-            try:
-                status, closed = await request(reader, writer, method, path, body)
-            except (asyncio.IncompleteReadError, ConnectionError):
-                status, closed = 0, True
-            results[label].append((status, time.perf_counter() - started))
-            if closed:
-                writer.close()
-                reader, writer = await asyncio.open_connection("127.0.0.1", port)
-    finally:
-        writer.close()
+class Client:
+    """A keep-alive connection that reconnects when the server closes it."""
+
+    def __init__(self, port: int, headers: str = "") -> None:
+        self.port = port
+        self.headers = headers
+        self.reader: asyncio.StreamReader | None = None
+        self.writer: asyncio.StreamWriter | None = None
+
+    async def get(self, path: str, method: str = "GET", body: bytes = b"") -> tuple[int, dict[bytes, bytes], float]:
+        if self.writer is None or self.reader is None:
+            self.reader, self.writer = await asyncio.open_connection("127.0.0.1", self.port)
+        started = time.perf_counter()
+        try:
+            status, fields = await exchange(self.reader, self.writer, method, path, body, self.headers)
+        except (asyncio.IncompleteReadError, ConnectionError):
+            status, fields = 0, {b"connection": b"close"}
+        if fields.get(b"connection", b"").lower() == b"close":
+            self.writer.close()
+            self.writer = None
+        return status, fields, time.perf_counter() - started
+
+    def close(self) -> None:
+        if self.writer is not None:
+            self.writer.close()
 
 
 def percentile(values: list[float], q: float) -> float:
     ordered = sorted(values)
-    return ordered[min(len(ordered) - 1, int(q * len(ordered)))]
+    return ordered[min(len(ordered) - 1, int(q * len(ordered)))] if ordered else float("nan")
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m bench.load", description=__doc__)
-    parser.add_argument("--seconds", type=float, default=60.0)
-    parser.add_argument("--clients", type=int, default=50)
-    parser.add_argument("--max-requests", type=int, default=200_000)
-    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "load.json")
-    args = parser.parse_args(argv)
-    port = free_port()
-    env = {**os.environ, "VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0"}
-    server = subprocess.Popen(
-        [sys.executable, "-m", "app", "--port", str(port)], cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
-    )
-    try:
-        wait_until_healthy(port, server)
+# --- mix ---------------------------------------------------------------------------------------------------
+
+
+def scenario_mix(seconds: float, clients: int = 50) -> dict[str, Any]:
+    with service({"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", "VISCOSPRING_CLIENT_SHARE": "1"}) as (port, server):
         rss_before, _ = rss_mb(server.pid)
         results: dict[str, list[tuple[int, float]]] = defaultdict(list)
 
-        async def run() -> None:
-            stop = time.perf_counter() + args.seconds
-            budget = [args.max_requests]
-            await asyncio.gather(*(client(port, stop, budget, results, k) for k in range(args.clients)))
+        async def one(offset: int, deadline: float) -> None:
+            client = Client(port)
+            i = offset
+            while time.perf_counter() < deadline:
+                label, method, path, body = MIX[i % len(MIX)]
+                i += 1
+                status, _, latency = await client.get(path, method, body)
+                results[label].append((status, latency))
+            client.close()
 
-        started = time.perf_counter()
+        async def run() -> None:
+            deadline = time.perf_counter() + seconds
+            await asyncio.gather(*(one(k, deadline) for k in range(clients)))
+
         asyncio.run(run())
-        elapsed = time.perf_counter() - started
         rss_after, rss_peak = rss_mb(server.pid)
-    finally:
-        server.terminate()
-        server.communicate(timeout=30)
-    report: dict[str, object] = {
-        "seconds": elapsed,
-        "clients": args.clients,
-        "rss_before_mb": rss_before,
-        "rss_after_mb": rss_after,
-        "rss_peak_mb": rss_peak,
-        "kinds": {},
-    }
-    failures = []
-    print(f"{args.clients} clients for {elapsed:.1f} s against 127.0.0.1:{port}")
+    print(f"\nmix: {clients} clients for {seconds:g} s")
     print(f"{'kind':10} {'requests':>9} {'statuses':32} {'p50 ms':>8} {'p95 ms':>8} {'p99 ms':>8}")
+    failures = []
+    kinds = {}
     for label, samples in sorted(results.items()):
         statuses = Counter(status for status, _ in samples)
         latencies = [latency for _, latency in samples]
-        row = {
-            "requests": len(samples),
-            "statuses": dict(statuses),
-            "p50_ms": percentile(latencies, 0.5) * 1e3,
-            "p95_ms": percentile(latencies, 0.95) * 1e3,
-            "p99_ms": percentile(latencies, 0.99) * 1e3,
-        }
-        report["kinds"][label] = row  # type: ignore[index]
+        kinds[label] = {"requests": len(samples), "statuses": dict(statuses), "p99_ms": percentile(latencies, 0.99) * 1e3}
         shown = ", ".join(f"{code}: {count}" for code, count in sorted(statuses.items()))
-        print(f"{label:10} {len(samples):9d} {shown:32} {row['p50_ms']:8.1f} {row['p95_ms']:8.1f} {row['p99_ms']:8.1f}")
+        p50, p95, p99 = (percentile(latencies, q) * 1e3 for q in (0.5, 0.95, 0.99))
+        print(f"{label:10} {len(samples):9d} {shown:32} {p50:8.1f} {p95:8.1f} {p99:8.1f}")
         failures += [f"{label}: {count} x {code}" for code, count in statuses.items() if (code >= 500 and code != 503) or code == 0]
     growth = (rss_after - rss_before) / rss_before
     print(f"server RSS: {rss_before:.0f} MB before, {rss_after:.0f} MB after ({100 * growth:+.1f} %), peak {rss_peak:.0f} MB")
     if growth > MAX_RSS_GROWTH:
         failures.append(f"RSS grew {100 * growth:.1f} %")
-    report["failures"] = failures
+    return {"kinds": kinds, "rss_before_mb": rss_before, "rss_after_mb": rss_after, "failures": failures}
+
+
+# --- crowd -------------------------------------------------------------------------------------------------
+
+
+async def _crowd(port: int, clients: int, seconds: float, honour: bool) -> tuple[float, int, int]:
+    """Closed-loop clients of default runs (each request distinct, so each computes): served per second, refused, total."""
+    served = refused = 0
+    counter = iter(range(10**9))
+
+    async def one(deadline: float) -> None:
+        nonlocal served, refused
+        client = Client(port)
+        while time.perf_counter() < deadline:
+            status, fields, _ = await client.get(f"/simulate?initial_position_m={0.05 + 1e-9 * next(counter)}")
+            if status == 200:
+                served += 1
+            elif status in REFUSED:
+                refused += 1
+                if honour:
+                    await asyncio.sleep(float(fields.get(b"retry-after", b"1")))
+        client.close()
+
+    started = time.perf_counter()
+    await asyncio.gather(*(one(started + seconds) for _ in range(clients)))
+    return served / (time.perf_counter() - started), refused, served + refused
+
+
+def scenario_crowd(seconds: float) -> dict[str, Any]:
+    env = {"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", "VISCOSPRING_CLIENT_SHARE": "1", "VISCOSPRING_RESPONSE_CACHE_MB": "0"}
+    rows = {}
+    with service(env) as (port, _):
+        for honour in (False, True):
+            for clients in CROWD_SIZES:
+                rate, refused, total = asyncio.run(_crowd(port, clients, seconds, honour))
+                rows[f"{clients}{'-honouring' if honour else ''}"] = {"served_per_s": rate, "refused": refused, "requests": total}
+    base = rows[str(CROWD_SIZES[0])]["served_per_s"]
+    print("\ncrowd: closed-loop clients of default /simulate, every request computed (cache off)")
+    print(f"{'clients':>22} {'served/s':>9} {'of 16':>7} {'refused':>8}")
+    failures = []
+    for label, row in rows.items():
+        share = row["refused"] / max(row["requests"], 1)
+        print(f"{label:>22} {row['served_per_s']:9.0f} {row['served_per_s'] / base:7.0%} {share:8.1%}")
+        if row["served_per_s"] < 0.8 * base:
+            failures.append(f"{label}: served {row['served_per_s']:.0f}/s, under 80 % of {base:.0f}/s")
+        if share > (0.0 if "honouring" in label else 0.05):
+            failures.append(f"{label}: {share:.1%} refused")
+    return {"rows": rows, "failures": failures}
+
+
+# --- victim ------------------------------------------------------------------------------------------------
+
+
+async def _victim(port: int, seconds: float, abusers: int, duration: float) -> list[float]:
+    latencies: list[float] = []
+    deadline = time.perf_counter() + seconds
+
+    async def abuser(k: int) -> None:
+        client = Client(port, f"X-Forwarded-For: 198.51.100.{k + 1}\r\n")
+        i = 0
+        while time.perf_counter() < deadline:
+            status, fields, _ = await client.get(WORST.format(duration=duration * (1 - 1e-6 * i)))
+            i += 1
+            if status in REFUSED:
+                await asyncio.sleep(float(fields.get(b"retry-after", b"1")))
+        client.close()
+
+    async def victim() -> None:
+        client = Client(port, "X-Forwarded-For: 192.0.2.200\r\n")
+        i = 0
+        while time.perf_counter() < deadline:
+            status, _, latency = await client.get(f"/simulate?initial_position_m={0.05 + 1e-9 * i}")
+            i += 1
+            if status == 200:
+                latencies.append(latency)
+            await asyncio.sleep(0.05)
+        client.close()
+
+    await asyncio.gather(victim(), *(abuser(k) for k in range(abusers)))
+    return latencies
+
+
+def scenario_victim(seconds: float) -> dict[str, Any]:
+    from app.model.fluids import load_fluid_table
+    from app.simulation.budget import WorkLimits
+    from app.web.runs import simulation_job
+    from app.web.schemas import SimulationQuery
+    from bench.serving import _largest_valid
+
+    table = load_fluid_table()
+    base = {"methods": "euler,semi_implicit_euler,rk4", "max_points": 10, "time_step_s": 1e-5}
+    duration = _largest_valid(
+        lambda d: simulation_job(SimulationQuery.model_validate(base | {"duration_s": d}), table, "query", "", WorkLimits()), 1e-3, 1e4
+    )
+    env = {"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", "VISCOSPRING_TRUSTED_PROXIES": "127.0.0.1", "VISCOSPRING_RESPONSE_CACHE_MB": "0"}
+    with service(env) as (port, _):
+        alone = asyncio.run(_victim(port, seconds / 2, 0, duration))
+        attacked = asyncio.run(_victim(port, seconds, 4, duration))
+    print(f"\nvictim: default runs every 50 ms, alone and beside 4 clients sending the worst valid run ({duration:.3g} s of rk4 at 1e-5)")
+    for label, latencies in (("alone", alone), ("with 4 abusers", attacked)):
+        p50, p99 = percentile(latencies, 0.5) * 1e3, percentile(latencies, 0.99) * 1e3
+        print(f"  {label:16} {len(latencies):5d} runs   p50 {p50:7.1f} ms   p99 {p99:7.1f} ms")
+    return {"alone_ms": [x * 1e3 for x in alone], "attacked_ms": [x * 1e3 for x in attacked], "failures": []}
+
+
+# --- classroom ---------------------------------------------------------------------------------------------
+
+
+async def _student(port: int, k: int, deadline: float, statuses: Counter[int], seed: int) -> None:
+    rng = random.Random(seed + k)
+    client = Client(port)
+    for path in PAGE_ASSETS:  # the page loads
+        statuses[(await client.get(path))[0]] += 1
+    statuses[(await client.get("/simulate?energy_terms=true"))[0]] += 1
+    while time.perf_counter() < deadline:
+        await asyncio.sleep(rng.uniform(0.2, 1.5))  # a slider dragged, a field typed, a preset tapped
+        mass = rng.choice((0.1, 0.2, 0.5, 1.0, 2.0)) * rng.uniform(0.9, 1.1)
+        statuses[
+            (await client.get(f"/simulate?mass_kg={mass:.6f}&fluid={rng.choice(('water', 'glycerin', 'honey'))}&energy_terms=true"))[0]
+        ] += 1
+        if rng.random() < 0.05:
+            statuses[(await client.get("/convergence", "POST", b'{"fluid": "glycerin"}'))[0]] += 1
+        if rng.random() < 0.05:
+            statuses[(await client.get("/compare-fluids", "POST", b"{}"))[0]] += 1
+    client.close()
+
+
+def scenario_classroom(seconds: float, students: int = 30) -> dict[str, Any]:
+    statuses: Counter[int] = Counter()
+    with service({}) as (port, _):  # the default limits, as a school's server would run
+
+        async def run() -> None:
+            deadline = time.perf_counter() + seconds
+            await asyncio.gather(*(_student(port, k, deadline, statuses, 7) for k in range(students)))
+
+        asyncio.run(run())
+    limited = statuses.get(429, 0)
+    print(f"\nclassroom: {students} browsers behind one address for {seconds:g} s: {dict(sorted(statuses.items()))}")
+    return {"statuses": dict(statuses), "failures": [f"{limited} requests rate-limited"] if limited else []}
+
+
+SCENARIOS = {"mix": scenario_mix, "crowd": scenario_crowd, "victim": scenario_victim, "classroom": scenario_classroom}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench.load", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--seconds", type=float, default=20.0, help="how long each scenario (each step of crowd) runs")
+    parser.add_argument("--scenario", nargs="*", default=list(SCENARIOS), choices=list(SCENARIOS))
+    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "load.json")
+    args = parser.parse_args(argv)
+    report = {name: SCENARIOS[name](args.seconds) for name in args.scenario}
+    failures = [f"{name}: {failure}" for name, result in report.items() for failure in result["failures"]]
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(report, indent=2))
-    print("failures: " + ("; ".join(failures) if failures else "none"))
+    args.out.write_text(json.dumps(report, indent=2, default=str))
+    print("\nfailures: " + ("; ".join(failures) if failures else "none"))
     return 1 if failures else 0
 
 

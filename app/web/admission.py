@@ -7,7 +7,8 @@ Every computing request arrives with its estimated CPU cost (:mod:`app.simulatio
 2. queued if the work already waiting is under ``max_waiting_cpu_s`` (refused with 503 otherwise:
    the queue is bounded by how long it takes to drain, not by how many requests it holds);
 3. run in a worker thread, at most ``workers`` at once, with a cancel flag that is set when the client
-   goes away, so that abandoned work stops.
+   goes away, so that abandoned work stops. When every worker is busy, a cheap job (the page's runs cost
+   milliseconds) takes an express lane of its own instead of waiting behind a dear one.
 
 A guard in front of the framework refuses a request with 503 before its body is read while the queue
 is full, which costs microseconds, not the parse and validation of a request that would be refused
@@ -38,6 +39,8 @@ IPV6_CLIENT_PREFIX = 64  # one IPv6 subscriber gets a /64; keying by full addres
 MAX_TRACKED_CLIENTS = 10_000  # quota buckets kept; the least recently seen client is forgotten first
 RETRY_JITTER_S = 1.0  # Retry-After is spread over this many extra seconds ...
 RETRY_JITTER_FRACTION = 0.5  # ... and half the wait again, so that refused clients do not all return together
+EXPRESS_MAX_COST_S = 0.05  # a job estimated under this (the page's runs cost milliseconds) may take the express lane
+EXPRESS_WORKERS = 1  # one more thread for cheap jobs when every worker is busy: they never queue behind a dear job
 WATCH_INTERVAL_S = 0.05  # how often a non-conforming server's receive() is asked again
 MIN_WAIT_S = 1e-3  # a bucket at exactly zero waits this long for its first token
 MIN_RETRY_AFTER_S = 1  # the smallest Retry-After worth sending
@@ -114,6 +117,7 @@ class Admission:
         self.client_share = client_share
         self.quotas = TokenBuckets(rate=client_share * workers, burst=client_share * workers * client_burst_s)
         self._limiter = anyio.CapacityLimiter(workers)
+        self._express = anyio.CapacityLimiter(EXPRESS_WORKERS)
         self.waiting = 0
         self.waiting_cpu_s = 0.0
         self.running = 0
@@ -161,10 +165,13 @@ class Admission:
                 watcher.cancel()
 
     async def _queued(self, fn: Callable[[np.ndarray], T], cost_s: float, cancel: np.ndarray) -> T:
+        limiter = self._limiter
         try:
-            self._limiter.acquire_nowait()  # a free worker: no wait, nothing queued
+            limiter.acquire_nowait()  # a free worker: no wait, nothing queued
         except anyio.WouldBlock:
-            await self._wait_for_worker(cost_s)
+            # A cheap job does not wait behind dear ones: it takes the express lane (and waits only behind cheap ones there).
+            limiter = self._express if cost_s <= EXPRESS_MAX_COST_S else self._limiter
+            await self._wait_for_worker(limiter, cost_s)
         self.running += 1
         try:
             if cancel[0]:
@@ -172,16 +179,16 @@ class Admission:
             return await anyio.to_thread.run_sync(fn, cancel, abandon_on_cancel=False)
         finally:
             self.running -= 1
-            self._limiter.release()
+            limiter.release()
 
-    async def _wait_for_worker(self, cost_s: float) -> None:
+    async def _wait_for_worker(self, limiter: anyio.CapacityLimiter, cost_s: float) -> None:
         self.waiting += 1
         self.waiting_cpu_s += cost_s
         scope = anyio.CancelScope()
         self._waiters.add(scope)
         try:
             with scope:
-                await self._limiter.acquire()
+                await limiter.acquire()
         finally:
             self._waiters.discard(scope)
             self.waiting -= 1
