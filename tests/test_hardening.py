@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import time
 from typing import Any
 
 import httpx
@@ -204,3 +205,58 @@ def test_an_adaptive_solver_failure_is_reported_not_a_500(client) -> None:
     assert result["results"]["lsoda"]["final"]["x_m"] is None
     assert any(w.startswith("lsoda failed") for w in result["warnings"])
     assert result["results"]["radau"]["final"]["x_m"] is not None
+
+
+# --- bounded error bodies and slow bodies --------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("method", "path", "kwargs"),
+    [
+        ("POST", "/compare-fluids", {"json": {"fluids": [f"not_a_fluid_{'x' * 40}_{i}" for i in range(1000)]}}),
+        ("POST", "/compare-fluids", {"json": {"fluids": ["y" * 60_000]}}),
+        ("GET", "/simulate?" + "&".join(f"unknown_{i}=1" for i in range(4000)), {}),
+        ("GET", "/simulate?" + "k" * 65_000 + "=1", {}),
+        ("POST", "/simulate", {"json": {f"field_{i}": i for i in range(3000)}}),
+    ],
+    ids=["1000-bad-fluids", "one-huge-fluid", "4000-unknown-keys", "one-huge-key", "3000-unknown-fields"],
+)
+def test_error_bodies_stay_small(client, method: str, path: str, kwargs: dict[str, Any]) -> None:
+    response = client.request(method, path, **kwargs)
+    assert response.status_code in (413, 422), response.text[:200]
+    assert len(response.content) < 16_384
+    text = response.text
+    for echoed in ("x" * 60, "y" * 100, "k" * 100):  # the request's own values are never echoed
+        assert echoed not in text
+    detail = strict(text)["detail"]
+    assert isinstance(detail, str) or len(detail) <= 21  # at most 20 items and a note that there were more
+
+
+def test_a_body_that_does_not_arrive_in_time_gets_408() -> None:
+    app = build_app(request_timeout_s=0.2)
+    sent: list[dict[str, Any]] = []
+
+    async def receive() -> dict[str, Any]:
+        await asyncio.sleep(10)  # a client that sent its headers and then nothing
+        return {"type": "http.disconnect"}
+
+    async def send(message: dict[str, Any]) -> None:
+        sent.append(message)
+
+    scope = {
+        "type": "http",
+        "asgi": {"version": "3.0"},
+        "http_version": "1.1",
+        "method": "POST",
+        "scheme": "http",
+        "path": "/simulate",
+        "raw_path": b"/simulate",
+        "query_string": b"",
+        "root_path": "",
+        "headers": [(b"host", b"t"), (b"content-type", b"application/json"), (b"content-length", b"100")],
+        "client": ("10.0.0.3", 1),
+        "server": ("t", 80),
+    }
+    started = time.monotonic()
+    asyncio.run(app(scope, receive, send))
+    assert time.monotonic() - started < 2.0
+    start = next(m for m in sent if m["type"] == "http.response.start")
+    assert start["status"] == 408

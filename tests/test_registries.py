@@ -141,3 +141,30 @@ def test_every_law_and_method_is_in_the_catalogue_and_the_schema(client) -> None
     for method in catalogue["methods"]:
         assert re.fullmatch(r"#[0-9a-f]{6}", method["colour"])
     assert len({m["colour"] for m in catalogue["methods"]}) == len(catalogue["methods"])
+
+
+def test_one_law_is_named_in_at_most_two_files_of_the_app() -> None:
+    """The registry is the one place a law lives: its module and the tuple that registers it."""
+    from pathlib import Path
+
+    app = Path(__file__).resolve().parents[1] / "app"
+    naming = [
+        path.relative_to(app)
+        for path in app.rglob("*")
+        if path.suffix in {".py", ".js", ".html", ".css"} and "schiller" in path.read_text(encoding="utf-8").lower()
+    ]
+    assert len(naming) <= 2, naming
+
+
+def test_a_viscous_correction_multiplies_the_viscous_drag_of_every_law() -> None:
+    """The hook wall and container corrections use: a factor on the Stokes part, nothing else."""
+    import dataclasses
+
+    base = SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, 0.1)
+    for name in ("stokes", "schiller_naumann", "quadratic"):
+        free = dataclasses.replace(base, drag_law=DRAG_LAWS[name])
+        walled = dataclasses.replace(free, viscous_correction=1.5)
+        v = np.array([1e-6, 0.01])  # creeping flow: Stokes' part dominates where there is one
+        ratio = walled.drag_force_n(v) / free.drag_force_n(v)
+        expected = 1.0 if name == "quadratic" else 1.5
+        assert ratio == pytest.approx([expected, expected], rel=1e-3), name

@@ -72,6 +72,8 @@ class SphereOnSpring:
     added_mass: bool = False
     orientation: Orientation = Orientation.HORIZONTAL
     gravity_m_per_s2: float = STANDARD_GRAVITY_M_PER_S2
+    viscous_correction: float = 1.0
+    """A factor on the viscous (Stokes) part of every law: a wall or a container raises the drag (1: unbounded fluid)."""
 
     # --- the sphere and the fluid it displaces -----------------------------------
     @property

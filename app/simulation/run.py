@@ -155,6 +155,7 @@ def describe_system(system: SphereOnSpring, truth: Truth) -> dict[str, Any]:
         "damping_ratio": system.damping_ratio,
         "regime": system.regime.value,
         "damped_angular_frequency_rad_per_s": system.damped_angular_frequency_rad_per_s,
+        "damped_frequency_hz": None if (wd := system.damped_angular_frequency_rad_per_s) is None else wd / (2.0 * math.pi),
         "damped_period_s": system.damped_period_s,
         "quality_factor": system.quality_factor,
         "decay_time_s": system.decay_time_s,

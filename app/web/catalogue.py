@@ -153,7 +153,13 @@ def catalogue(fluids: dict[str, Fluid]) -> dict[str, Any]:
                 for fid in PAPER_FLUIDS
                 if fid in fluids
             ),
-            {"name": "critical", "kind": "computed", "label": "Critically damped", "endpoint": "/critical-damping"},
+            {
+                "name": "critical",
+                "kind": "computed",
+                "label": "Critically damped",
+                "endpoint": "/critical-damping",
+                "request": "critical_damping",
+            },
         ],
         "custom_fluid": CUSTOM_FLUID,
     }

@@ -534,6 +534,7 @@ class SystemOut(BaseModel):
     damping_ratio: float = Field(description="zeta = c / (2 sqrt(k m_eff)); 1 is critical.")
     regime: Regime
     damped_angular_frequency_rad_per_s: float | None
+    damped_frequency_hz: float | None = Field(description="wd / (2 pi) [Hz]; null when there is no oscillation.")
     damped_period_s: float | None
     quality_factor: float | None
     decay_time_s: float | None = Field(description="Amplitude e-folding time: 2 m_eff / c up to critical damping, 1/|slow root| above [s].")

@@ -32,8 +32,8 @@ LINEAR_DYNAMICS = Dynamics("linear", linear_acceleration)
 
 
 def stokes_coefficient_kg_per_s(system: SphereOnSpring) -> float:
-    """``c = 6 pi eta r`` [kg/s]."""
-    return 6.0 * math.pi * system.viscosity_pa_s * system.radius_m
+    """``c = 6 pi eta r K`` [kg/s], ``K`` the system's viscous correction (1 in an unbounded fluid; a wall makes it larger)."""
+    return 6.0 * math.pi * system.viscosity_pa_s * system.radius_m * system.viscous_correction
 
 
 class Stokes(DragLaw):
