@@ -36,7 +36,8 @@ from app.web.settings import Settings
 from bench import serving
 
 # Every client here shares one address: the rate limit would measure itself, not the service.
-BENCH_ENV = {"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0"}
+# No rate limit, and no answer cache: every repeated request below is computed, as a new one would be.
+BENCH_ENV = {"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", "VISCOSPRING_RESPONSE_CACHE_MB": "0"}
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "bench" / "results"
@@ -221,7 +222,7 @@ def bench_endpoint(quick: bool) -> dict[str, Any]:
     repeats = 20 if quick else 100
     rows, data = [], {}
     naive = naive_app()
-    service = create_app(Settings.load(rate_limit_per_minute=0))
+    service = create_app(Settings.load(rate_limit_per_minute=0, response_cache_mb=0))
     for label, query in (("default request", ""), ("10,001 points", "?max_points=10000&duration_s=100&time_step_s=0.01")):
         ours = asyncio.run(_in_process(service, "/simulate" + query, repeats))
         theirs = asyncio.run(
@@ -234,6 +235,19 @@ def bench_endpoint(quick: bool) -> dict[str, Any]:
         rows.append(
             (f"/simulate in process, {label}", spread(o, 1e3, "ms"), spread(t, 1e3, "ms"), f"{t['median'] / o['median']:.0f}x", target)
         )
+    cached = asyncio.run(_in_process(create_app(Settings.load(rate_limit_per_minute=0)), "/simulate", repeats))
+    c = {"median": statistics.median(cached), "min": min(cached), "max": max(cached)}
+    computed = data["default request"]["ours_s"]
+    data["repeated request, answer cache on"] = {"ours_s": c, "computed_s": computed}
+    rows.append(
+        (
+            "/simulate in process, the same request again (answer cache)",
+            spread(c, 1e3, "ms"),
+            spread(computed, 1e3, "ms"),
+            f"{computed['median'] / c['median']:.1f}x",
+            "faster than computing",
+        )
+    )
     first = subprocess.run([sys.executable, "-c", FIRST_REQUEST_SCRIPT], capture_output=True, text=True, cwd=ROOT, timeout=300)
     first_data = json.loads(first.stdout.strip().splitlines()[-1])
     data["first_request"] = first_data
@@ -253,7 +267,7 @@ FIRST_REQUEST_SCRIPT = """
 import asyncio, json, time, httpx
 from app.main import create_app
 from app.web.settings import Settings
-app = create_app(Settings.load(rate_limit_per_minute=0))
+app = create_app(Settings.load(rate_limit_per_minute=0, response_cache_mb=0))
 async def main():
     async with app.router.lifespan_context(app), httpx.AsyncClient(transport=httpx.ASGITransport(app=app), base_url="http://b") as c:
         t0 = time.perf_counter(); await c.get("/simulate"); first = time.perf_counter() - t0

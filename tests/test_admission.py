@@ -236,3 +236,24 @@ def test_the_cache_stays_within_its_size() -> None:
     assert cache.get(b"big") is None
     assert cache.get(bytes([9])) is not None
     assert cache.get(bytes([0])) is None
+
+
+def test_a_cheap_job_runs_in_the_event_loop_and_a_dear_one_in_a_worker_thread() -> None:
+    import threading
+
+    from app.web.admission import INLINE_MAX_COST_S
+
+    admission = Admission(workers=1, max_waiting_cpu_s=10.0, client_share=1.0, client_burst_s=100.0)
+
+    def where(cancel: Any) -> int:
+        return threading.get_ident()
+
+    async def go() -> tuple[int, int, int]:
+        cheap = await admission.run(where, INLINE_MAX_COST_S / 2, "a")
+        dear = await admission.run(where, INLINE_MAX_COST_S * 10, "a")
+        return threading.get_ident(), cheap, dear
+
+    loop_thread, cheap, dear = asyncio.run(go())
+    assert cheap == loop_thread
+    assert dear != loop_thread
+    assert admission.running == 0

@@ -40,6 +40,9 @@ MAX_TRACKED_CLIENTS = 10_000  # quota buckets kept; the least recently seen clie
 RETRY_JITTER_S = 1.0  # Retry-After is spread over this many extra seconds ...
 RETRY_JITTER_FRACTION = 0.5  # ... and half the wait again, so that refused clients do not all return together
 EXPRESS_MAX_COST_S = 0.05  # a job estimated under this (the page's runs cost milliseconds) may take the express lane
+# A job estimated under this runs in the event loop when a worker is free: handing it to a thread costs about
+# 0.4 ms of a 1-2 ms run whose Python parts hold the GIL anyway, and 5 ms is the longest other requests' I/O waits.
+INLINE_MAX_COST_S = 0.005
 EXPRESS_WORKERS = 1  # one more thread for cheap jobs when every worker is busy: they never queue behind a dear job
 WATCH_INTERVAL_S = 0.05  # how often a non-conforming server's receive() is asked again
 MIN_WAIT_S = 1e-3  # a bucket at exactly zero waits this long for its first token
@@ -176,6 +179,8 @@ class Admission:
         try:
             if cancel[0]:
                 raise solver.RunCancelledError("the client went away while waiting")
+            if limiter is self._limiter and cost_s <= INLINE_MAX_COST_S:
+                return fn(cancel)
             return await anyio.to_thread.run_sync(fn, cancel, abandon_on_cancel=False)
         finally:
             self.running -= 1
