@@ -3,8 +3,10 @@
 Each scenario starts the service on a free loopback port with the settings it needs, runs its clients for
 ``--seconds``, stops by itself and prints what it measured:
 
-* ``mix``: 50 keep-alive clients cycling through valid runs, look-ups, bad requests, oversized bodies and
-  health checks; fails on any 5xx but the deliberate 503, or memory growth over 10 %.
+* ``mix``: 50 keep-alive clients (each its own address, through the trusted-proxy setting) cycling through
+  valid runs, look-ups, bad requests, oversized bodies, health checks and, once a cycle, the worst valid
+  request of one endpoint (each endpoint's in turn); fails on any 5xx but the deliberate 503, or memory
+  growth over 10 %.
 * ``crowd``: 16, 50 and 200 closed-loop clients of default ``/simulate`` (the answer cache off, so every
   request computes), first ignoring ``Retry-After`` (retrying at once), then honouring it: the served rate
   against the 16-client one, and the share refused.
@@ -45,7 +47,6 @@ MIX = (  # (label, method, path, body): one cycle of a client
     ("health", "GET", "/healthz", b""),
 )
 MAX_RSS_GROWTH = 0.10  # memory may settle, but not grow by more than a tenth under a steady load
-WORST = "/simulate?methods=euler,semi_implicit_euler,rk4&max_points=10&time_step_s=1e-5&duration_s={duration}"
 PAGE_ASSETS = ("/", "/static/app.css", "/static/main.js", "/static/form.js", "/static/results.js", "/static/player.js", "/fluids")
 CROWD_SIZES = (16, 50, 200)
 REFUSED = (429, 503)
@@ -120,15 +121,20 @@ def percentile(values: list[float], q: float) -> float:
 
 
 def scenario_mix(seconds: float, clients: int = 50) -> dict[str, Any]:
-    with service({"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", "VISCOSPRING_CLIENT_SHARE": "1"}) as (port, server):
+    from bench.serving import worst_valid
+
+    worst = [("worst", method, path, body) for _, method, path, body in worst_valid().values()]
+    env = {"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", "VISCOSPRING_TRUSTED_PROXIES": "127.0.0.1", "VISCOSPRING_RESPONSE_CACHE_MB": "0"}
+    with service(env) as (port, server):  # the answer cache off: every run computes
         rss_before, _ = rss_mb(server.pid)
         results: dict[str, list[tuple[int, float]]] = defaultdict(list)
 
         async def one(offset: int, deadline: float) -> None:
-            client = Client(port)
+            client = Client(port, f"X-Forwarded-For: 10.1.{offset // 250}.{offset % 250 + 1}\r\n")
             i = offset
             while time.perf_counter() < deadline:
-                label, method, path, body = MIX[i % len(MIX)]
+                cycle, step = divmod(i, len(MIX) + 1)
+                label, method, path, body = MIX[step] if step < len(MIX) else worst[cycle % len(worst)]
                 i += 1
                 status, _, latency = await client.get(path, method, body)
                 results[label].append((status, latency))
@@ -210,21 +216,23 @@ def scenario_crowd(seconds: float) -> dict[str, Any]:
 # --- victim ------------------------------------------------------------------------------------------------
 
 
-async def _victim(port: int, seconds: float, abusers: int, duration: float) -> list[float]:
+async def _victim(port: int, seconds: float, abusers: int, worst: str) -> tuple[list[float], int]:
     latencies: list[float] = []
+    refused = 0
     deadline = time.perf_counter() + seconds
 
     async def abuser(k: int) -> None:
         client = Client(port, f"X-Forwarded-For: 198.51.100.{k + 1}\r\n")
         i = 0
         while time.perf_counter() < deadline:
-            status, fields, _ = await client.get(WORST.format(duration=duration * (1 - 1e-6 * i)))
+            status, fields, _ = await client.get(f"{worst}&initial_position_m={0.1 - 1e-9 * i}")  # distinct: never cached
             i += 1
             if status in REFUSED:
                 await asyncio.sleep(float(fields.get(b"retry-after", b"1")))
         client.close()
 
     async def victim() -> None:
+        nonlocal refused
         client = Client(port, "X-Forwarded-For: 192.0.2.200\r\n")
         i = 0
         while time.perf_counter() < deadline:
@@ -232,34 +240,31 @@ async def _victim(port: int, seconds: float, abusers: int, duration: float) -> l
             i += 1
             if status == 200:
                 latencies.append(latency)
+            else:
+                refused += 1
             await asyncio.sleep(0.05)
         client.close()
 
     await asyncio.gather(victim(), *(abuser(k) for k in range(abusers)))
-    return latencies
+    return latencies, refused
 
 
 def scenario_victim(seconds: float) -> dict[str, Any]:
-    from app.model.fluids import load_fluid_table
-    from app.simulation.budget import WorkLimits
-    from app.web.runs import simulation_job
-    from app.web.schemas import SimulationQuery
-    from bench.serving import _largest_valid
+    from bench.serving import worst_valid
 
-    table = load_fluid_table()
-    base = {"methods": "euler,semi_implicit_euler,rk4", "max_points": 10, "time_step_s": 1e-5}
-    duration = _largest_valid(
-        lambda d: simulation_job(SimulationQuery.model_validate(base | {"duration_s": d}), table, "query", "", WorkLimits()), 1e-3, 1e4
-    )
+    _, _, worst, _ = worst_valid()["/simulate, fixed steps"]
     env = {"VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", "VISCOSPRING_TRUSTED_PROXIES": "127.0.0.1", "VISCOSPRING_RESPONSE_CACHE_MB": "0"}
     with service(env) as (port, _):
-        alone = asyncio.run(_victim(port, seconds / 2, 0, duration))
-        attacked = asyncio.run(_victim(port, seconds, 4, duration))
-    print(f"\nvictim: default runs every 50 ms, alone and beside 4 clients sending the worst valid run ({duration:.3g} s of rk4 at 1e-5)")
-    for label, latencies in (("alone", alone), ("with 4 abusers", attacked)):
+        alone = asyncio.run(_victim(port, seconds / 2, 0, worst))
+        attacked = asyncio.run(_victim(port, seconds, 4, worst))
+    print("\nvictim: default runs every 50 ms, alone and beside 4 clients sending the worst valid run (three fixed-step methods at 1e-5 s)")
+    failures = []
+    for label, (latencies, refused) in (("alone", alone), ("with 4 abusers", attacked)):
         p50, p99 = percentile(latencies, 0.5) * 1e3, percentile(latencies, 0.99) * 1e3
-        print(f"  {label:16} {len(latencies):5d} runs   p50 {p50:7.1f} ms   p99 {p99:7.1f} ms")
-    return {"alone_ms": [x * 1e3 for x in alone], "attacked_ms": [x * 1e3 for x in attacked], "failures": []}
+        print(f"  {label:16} {len(latencies):5d} runs, {refused} refused   p50 {p50:7.1f} ms   p99 {p99:7.1f} ms")
+        if refused:
+            failures.append(f"victim {label}: {refused} runs refused")
+    return {"alone_ms": [x * 1e3 for x in alone[0]], "attacked_ms": [x * 1e3 for x in attacked[0]], "failures": failures}
 
 
 # --- classroom ---------------------------------------------------------------------------------------------

@@ -7,6 +7,7 @@ Each is a ratio against a baseline measured in the same process or run, as every
 from __future__ import annotations
 
 import asyncio
+import json
 import math
 import os
 import shutil
@@ -17,6 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 from typing import Any
+from urllib.parse import urlencode
 
 import httpx
 
@@ -125,31 +127,44 @@ WORST_SIMULATIONS = {
 }
 
 
-def bench_worst(quick: bool) -> dict[str, Any]:
-    """The worst valid request of each endpoint (scaled to just under the budget by the estimate): its process CPU time."""
-    from app.web.warmup import warm_kernels
+WORST_STUDIES = {  # label: (path, request model, fields, job): the studies at their dearest law
+    "/convergence, quadratic drag": ("/convergence", ConvergenceRequest, {"fluid": "water", "drag": "quadratic"}, convergence_job),
+    "/compare-fluids, Schiller-Naumann": ("/compare-fluids", CompareFluidsRequest, {"drag": "schiller_naumann"}, compare_fluids_job),
+}
 
-    warm_kernels()
-    table, limits, rows, data = load_fluid_table(), WorkLimits(), [], {}
-    cases: dict[str, Any] = {}
+
+def worst_valid() -> dict[str, tuple[Job, str, str, bytes]]:
+    """The worst valid request of each endpoint (``duration_s`` bisected to just under the budget by the estimate).
+
+    Each as its priced job and as HTTP: method, path with query, body.
+    """
+    table, limits = load_fluid_table(), WorkLimits()
+    cases: dict[str, tuple[Job, str, str, bytes]] = {}
     for label, base in WORST_SIMULATIONS.items():
 
         def make(duration: float, base: dict[str, Any] = base) -> Job:
             return simulation_job(SimulationQuery.model_validate(base | {"duration_s": duration}), table, "query", "", limits)
 
-        cases[f"/simulate, {label}"] = make(_largest_valid(make, 1e-3, 1e4))
+        duration = _largest_valid(make, 1e-3, 1e4)
+        query = urlencode({k: str(v) for k, v in base.items()} | {"duration_s": repr(duration)})
+        cases[f"/simulate, {label}"] = (make(duration), "GET", f"/simulate?{query}", b"")
+    for label, (path, model, fields, job_of) in WORST_STUDIES.items():
 
-    def convergence(duration: float) -> Job:
-        return convergence_job(
-            ConvergenceRequest.model_validate({"fluid": "water", "drag": "quadratic", "duration_s": duration}), table, limits
-        )
+        def study(duration: float, model: Any = model, fields: dict[str, Any] = fields, job_of: Any = job_of) -> Job:
+            return job_of(model.model_validate(fields | {"duration_s": duration}), table, limits)
 
-    def comparison(duration: float) -> Job:
-        return compare_fluids_job(CompareFluidsRequest.model_validate({"drag": "schiller_naumann", "duration_s": duration}), table, limits)
+        duration = _largest_valid(study, 1e-3, 1e4)
+        cases[label] = (study(duration), "POST", path, json.dumps(fields | {"duration_s": duration}).encode())
+    return cases
 
-    cases["/convergence, quadratic drag"] = convergence(_largest_valid(convergence, 1e-3, 1e4))
-    cases["/compare-fluids, Schiller-Naumann"] = comparison(_largest_valid(comparison, 1e-3, 1e4))
-    for label, job in cases.items():
+
+def bench_worst(quick: bool) -> dict[str, Any]:
+    """The worst valid request of each endpoint: its process CPU time against the budget and its estimate."""
+    from app.web.warmup import warm_kernels
+
+    warm_kernels()
+    limits, rows, data = WorkLimits(), [], {}
+    for label, (job, *_) in worst_valid().items():
         cpu = []
         for _ in range(1 if quick else 3):
             started = time.process_time()
@@ -178,9 +193,11 @@ def bench_refusals(quick: bool) -> dict[str, Any]:
     admission = app.state.compute.admission
     repeats = 200 if quick else 1000
     over = asgi_time(app, "GET", "/simulate", b"methods=rk4&duration_s=10000&time_step_s=1e-7", repeats)
-    admission.waiting, admission.waiting_cpu_s = 1, 1e9
+    for lane in (admission.main, admission.express):  # both lanes full: refused before the body is read
+        lane.waiting, lane.waiting_cpu_s = 1, 1e9
     busy = asgi_time(app, "POST", "/simulate", b"", repeats, body=b'{"mass_kg": 0.5}')
-    admission.waiting, admission.waiting_cpu_s = 0, 0.0
+    for lane in (admission.main, admission.express):
+        lane.waiting, lane.waiting_cpu_s = 0, 0.0
     health = asgi_time(app, "GET", "/healthz", b"", repeats)
     return {
         "over_budget_s": over,

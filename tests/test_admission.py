@@ -61,7 +61,8 @@ def test_the_queue_is_bounded_by_waiting_work_and_says_when_to_come_back() -> No
 def test_a_full_queue_refuses_before_reading_the_body() -> None:
     app = build_app(max_running=1, max_waiting_cpu_s=0.0)
     admission = app.state.compute.admission
-    admission.waiting, admission.waiting_cpu_s = 1, 1.0  # as if a request were waiting
+    for lane in (admission.main, admission.express):  # as if both lanes held waiting work
+        lane.waiting, lane.waiting_cpu_s = 1, 1.0
     not_json = b"{" * 60_000  # would be a 422 if it were parsed
 
     async def go() -> httpx.Response:
@@ -172,7 +173,7 @@ def test_token_buckets_refill_at_their_rate() -> None:
 
 def test_retry_after_grows_with_the_waiting_work() -> None:
     admission = Admission(workers=2, max_waiting_cpu_s=2.0, client_share=0.5, client_burst_s=10.0)
-    admission.waiting, admission.waiting_cpu_s = 10, 20.0
+    admission.main.waiting, admission.main.waiting_cpu_s = 10, 20.0
     waits = {admission.busy_error().retry_after_s for _ in range(50)}
     assert min(waits) >= 10  # 20 s of work on 2 workers
     assert len(waits) > 1  # jittered
@@ -245,7 +246,7 @@ def test_a_cheap_job_runs_in_the_event_loop_and_a_dear_one_in_a_worker_thread() 
 
     admission = Admission(workers=1, max_waiting_cpu_s=10.0, client_share=1.0, client_burst_s=100.0)
 
-    def where(cancel: Any) -> int:
+    def where(_cancel: Any) -> int:
         return threading.get_ident()
 
     async def go() -> tuple[int, int, int]:
@@ -257,3 +258,24 @@ def test_a_cheap_job_runs_in_the_event_loop_and_a_dear_one_in_a_worker_thread() 
     assert cheap == loop_thread
     assert dear != loop_thread
     assert admission.running == 0
+
+
+def test_a_queue_full_of_dear_work_still_lets_cheap_work_through() -> None:
+    """Dear runs fill the main lane; a cheap run takes the express lane, a dear one is refused (503) after pricing."""
+    app = build_app(max_running=1, max_waiting_cpu_s=0.0)
+    admission = app.state.compute.admission
+
+    async def go() -> tuple[httpx.Response, httpx.Response, list[httpx.Response]]:
+        async with _client(app, "10.0.0.5") as dear, _client(app, "10.0.0.6") as cheap:
+            tasks = [asyncio.ensure_future(dear.get(f"{SLOW}&initial_position_m={0.1 + 0.01 * i}")) for i in range(2)]
+            while admission.running == 0 or admission.main.waiting < 1:
+                await asyncio.sleep(0.005)
+            assert not admission.full()  # the guard lets requests through to be priced
+            quick = await cheap.get("/simulate?max_points=10")
+            refused = await dear.get(f"{SLOW}&initial_position_m=0.3")
+            return quick, refused, list(await asyncio.gather(*tasks))
+
+    quick, refused, first = asyncio.run(go())
+    assert quick.status_code == 200, quick.text[:200]
+    assert refused.status_code == 503
+    assert [r.status_code for r in first] == [200, 200]

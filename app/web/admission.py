@@ -8,10 +8,11 @@ Every computing request arrives with its estimated CPU cost (:mod:`app.simulatio
    the queue is bounded by how long it takes to drain, not by how many requests it holds);
 3. run in a worker thread, at most ``workers`` at once, with a cancel flag that is set when the client
    goes away, so that abandoned work stops. When every worker is busy, a cheap job (the page's runs cost
-   milliseconds) takes an express lane of its own instead of waiting behind a dear one.
+   milliseconds) waits in an express lane of its own, with its own thread and its own bound, instead of
+   behind a dear one; a queue full of dear work still lets cheap work through.
 
-A guard in front of the framework refuses a request with 503 before its body is read while the queue
-is full, which costs microseconds, not the parse and validation of a request that would be refused
+A guard in front of the framework refuses a request with 503 before its body is read while both lanes
+are full, which costs microseconds, not the parse and validation of a request that would be refused
 anyway. On shutdown the queue is closed: waiting requests and new ones get 503, running ones finish.
 """
 
@@ -44,6 +45,7 @@ EXPRESS_MAX_COST_S = 0.05  # a job estimated under this (the page's runs cost mi
 # 0.4 ms of a 1-2 ms run whose Python parts hold the GIL anyway, and 5 ms is the longest other requests' I/O waits.
 INLINE_MAX_COST_S = 0.005
 EXPRESS_WORKERS = 1  # one more thread for cheap jobs when every worker is busy: they never queue behind a dear job
+EXPRESS_MAX_WAITING_CPU_S = 0.5  # cheap work waiting for it: a hundred of the page's runs, drained in half a second
 WATCH_INTERVAL_S = 0.05  # how often a non-conforming server's receive() is asked again
 MIN_WAIT_S = 1e-3  # a bucket at exactly zero waits this long for its first token
 MIN_RETRY_AFTER_S = 1  # the smallest Retry-After worth sending
@@ -111,35 +113,65 @@ def _retry_after(seconds: float) -> int:
     return max(MIN_RETRY_AFTER_S, math.ceil(seconds + jitter))
 
 
+@dataclass
+class Lane:
+    """Workers and the work waiting for them: at most ``max_waiting_cpu_s`` of estimated CPU seconds queued."""
+
+    limiter: anyio.CapacityLimiter
+    max_waiting_cpu_s: float
+    waiting: int = 0
+    waiting_cpu_s: float = 0.0
+
+    def full(self) -> bool:
+        """Whether the lane refuses whatever comes (an empty lane always takes one job, however dear)."""
+        return self.waiting > 0 and self.waiting_cpu_s >= self.max_waiting_cpu_s
+
+    def takes(self, cost_s: float) -> bool:
+        """Whether a job of ``cost_s`` may wait here."""
+        return not self.waiting or self.waiting_cpu_s + cost_s <= self.max_waiting_cpu_s
+
+
 class Admission:
-    """The service's compute queue: ``workers`` running, at most ``max_waiting_cpu_s`` of estimated work waiting."""
+    """The service's compute queue: ``workers`` running, at most ``max_waiting_cpu_s`` of estimated work waiting.
+
+    Cheap jobs (under :data:`EXPRESS_MAX_COST_S`) have a lane of their own, so that a queue full of dear
+    work still lets them through.
+    """
 
     def __init__(self, workers: int, max_waiting_cpu_s: float, client_share: float, client_burst_s: float) -> None:
         self.workers = workers
-        self.max_waiting_cpu_s = max_waiting_cpu_s
         self.client_share = client_share
         self.quotas = TokenBuckets(rate=client_share * workers, burst=client_share * workers * client_burst_s)
-        self._limiter = anyio.CapacityLimiter(workers)
-        self._express = anyio.CapacityLimiter(EXPRESS_WORKERS)
-        self.waiting = 0
-        self.waiting_cpu_s = 0.0
+        self.main = Lane(anyio.CapacityLimiter(workers), max_waiting_cpu_s)
+        self.express = Lane(anyio.CapacityLimiter(EXPRESS_WORKERS), EXPRESS_MAX_WAITING_CPU_S)
         self.running = 0
         self.closing = False
         self._waiters: set[anyio.CancelScope] = set()
 
+    @property
+    def waiting(self) -> int:
+        """Jobs waiting in both lanes."""
+        return self.main.waiting + self.express.waiting
+
+    @property
+    def waiting_cpu_s(self) -> float:
+        """Estimated CPU seconds waiting in both lanes."""
+        return self.main.waiting_cpu_s + self.express.waiting_cpu_s
+
     # --- the cheap check, before the body is read --------------------------------------------
     def full(self) -> bool:
-        """Whether new work would be refused whatever its cost (the queue holds its limit, or is closing).
+        """Whether new work would be refused whatever its cost: both lanes hold their limit, or the queue is closing.
 
-        An empty queue always takes one request, however dear: the limit bounds what waits behind it.
+        While only the main lane is full a request is still parsed and priced (a cheap one gets through);
+        the per-address request limit bounds what that parsing costs.
         """
-        return self.closing or (self.waiting > 0 and self.waiting_cpu_s >= self.max_waiting_cpu_s)
+        return self.closing or (self.main.full() and self.express.full())
 
     def busy_error(self) -> ServiceBusyError:
         """The refusal of a request that cannot be queued, with a Retry-After from the time the queue takes to drain."""
         if self.closing:
             return ServiceBusyError("the service is shutting down; try again shortly", _retry_after(MIN_RETRY_AFTER_S))
-        drain = self.waiting_cpu_s / self.workers
+        drain = self.main.waiting_cpu_s / self.workers
         detail = f"the service has {self.waiting} requests ({self.waiting_cpu_s:.2g} s of work) waiting; try again in a moment"
         return ServiceBusyError(detail, _retry_after(drain))
 
@@ -154,50 +186,56 @@ class Admission:
                 _retry_after(wait),
             )
 
+    def _lane(self, cost_s: float) -> Lane:
+        """Where a job of ``cost_s`` waits when every worker is busy: a cheap one in the express lane if it has room."""
+        if cost_s <= EXPRESS_MAX_COST_S and self.express.takes(cost_s):
+            return self.express
+        return self.main
+
     async def run(self, fn: Callable[[np.ndarray], T], cost_s: float, client: str, receive: Receive | None = None) -> T:
         """Run ``fn(cancel_flag)`` in a worker thread once admitted; the flag is set if the client disconnects."""
-        if self.full() or (self.waiting and self.waiting_cpu_s + cost_s > self.max_waiting_cpu_s):
+        lane = self._lane(cost_s)
+        if self.closing or not lane.takes(cost_s):
             raise self.busy_error()
         self.charge(client, cost_s)
         cancel = solver.cancel_flag()
         watcher = asyncio.ensure_future(_watch_disconnect(receive, cancel)) if receive is not None else None
         try:
-            return await self._queued(fn, cost_s, cancel)
+            return await self._queued(fn, cost_s, lane, cancel)
         finally:
             if watcher is not None:
                 watcher.cancel()
 
-    async def _queued(self, fn: Callable[[np.ndarray], T], cost_s: float, cancel: np.ndarray) -> T:
-        limiter = self._limiter
+    async def _queued(self, fn: Callable[[np.ndarray], T], cost_s: float, lane: Lane, cancel: np.ndarray) -> T:
+        limiter = self.main.limiter
         try:
             limiter.acquire_nowait()  # a free worker: no wait, nothing queued
         except anyio.WouldBlock:
-            # A cheap job does not wait behind dear ones: it takes the express lane (and waits only behind cheap ones there).
-            limiter = self._express if cost_s <= EXPRESS_MAX_COST_S else self._limiter
-            await self._wait_for_worker(limiter, cost_s)
+            limiter = lane.limiter
+            await self._wait_for_worker(lane, cost_s)
         self.running += 1
         try:
             if cancel[0]:
                 raise solver.RunCancelledError("the client went away while waiting")
-            if limiter is self._limiter and cost_s <= INLINE_MAX_COST_S:
+            if limiter is self.main.limiter and cost_s <= INLINE_MAX_COST_S:
                 return fn(cancel)
             return await anyio.to_thread.run_sync(fn, cancel, abandon_on_cancel=False)
         finally:
             self.running -= 1
             limiter.release()
 
-    async def _wait_for_worker(self, limiter: anyio.CapacityLimiter, cost_s: float) -> None:
-        self.waiting += 1
-        self.waiting_cpu_s += cost_s
+    async def _wait_for_worker(self, lane: Lane, cost_s: float) -> None:
+        lane.waiting += 1
+        lane.waiting_cpu_s += cost_s
         scope = anyio.CancelScope()
         self._waiters.add(scope)
         try:
             with scope:
-                await limiter.acquire()
+                await lane.limiter.acquire()
         finally:
             self._waiters.discard(scope)
-            self.waiting -= 1
-            self.waiting_cpu_s = max(self.waiting_cpu_s - cost_s, 0.0)
+            lane.waiting -= 1
+            lane.waiting_cpu_s = max(lane.waiting_cpu_s - cost_s, 0.0)
         if scope.cancelled_caught:  # closed while waiting
             raise self.busy_error()
 

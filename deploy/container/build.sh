@@ -4,8 +4,8 @@
 #
 #   deploy/container/build.sh [TAG]        (default tag viscospring:test)
 #
-# The sandbox this project is built in refuses podman's default ulimits and crun's cgroup mode, so this
-# uses runc and no default ulimits; pip inside the build trusts the host's certificate bundle.
+# Nested and rootless hosts often refuse podman's default ulimits and crun's cgroup mode, so this uses
+# runc and no default ulimits; pip inside the build trusts the host's certificate bundle.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 TAG="${1:-viscospring:test}"
