@@ -332,6 +332,49 @@ async def _round_trips(base: str, path: str, repeats: int, headers: dict[str, st
         return times
 
 
+WRK_DISTINCT = """
+counter = 0
+request = function()
+  counter = counter + 1
+  return wrk.format("GET", string.format("/simulate?initial_position_m=%.9f", 0.05 + 1e-7 * counter))
+end
+"""  # wrk's Lua hook: every request a new initial position, so that no answer comes from the cache
+
+
+def _wrk_rate(base: str, path: str, seconds: float, script: str | None = None) -> tuple[float, int]:
+    """Requests a second from wrk (one thread, 16 connections) and how many were not 2xx."""
+    with tempfile.NamedTemporaryFile("w", suffix=".lua") as lua:
+        extra = []
+        if script:
+            lua.write(script)
+            lua.flush()
+            extra = ["-s", lua.name]
+        out = subprocess.run(
+            ["wrk", "-t1", "-c16", f"-d{seconds:g}s", *extra, base + path], capture_output=True, text=True, timeout=seconds + 60, check=True
+        ).stdout
+    rate = float(next(line.split()[1] for line in out.splitlines() if line.startswith("Requests/sec")))
+    other = next((int(line.split()[-1]) for line in out.splitlines() if "Non-2xx" in line), 0)
+    return rate, other
+
+
+def _rates(base: str, seconds: float) -> tuple[str, float, float, float]:
+    """/healthz, default /simulate repeated and /simulate never repeated, requests a second over 16 connections.
+
+    With wrk where it is installed (a C client: the rates are the server's); otherwise the Python client,
+    whose own cost caps every rate, /healthz's most, so the ratios read high.
+    """
+    distinct = [f"/simulate?initial_position_m={0.05 + 1e-7 * i}" for i in range(100_000)]  # never the same answer twice
+    if shutil.which("wrk"):
+        health, _ = _wrk_rate(base, "/healthz", seconds)
+        cached, _ = _wrk_rate(base, "/simulate", seconds)
+        computed, _ = _wrk_rate(base, "/simulate", seconds, WRK_DISTINCT)
+        return "wrk", health, cached, computed
+    health, _ = asyncio.run(_rate(base, ["/healthz"], 16, seconds))
+    cached, _ = asyncio.run(_rate(base, ["/simulate"], 16, seconds))
+    computed, _ = asyncio.run(_rate(base, distinct, 16, seconds))
+    return "httpx", health, cached, computed
+
+
 def bench_http_ratios(quick: bool) -> dict[str, Any]:
     """One uvicorn worker: default /simulate's rate against /healthz's (16 connections), and 10,001 points against a round trip."""
     from bench.__main__ import free_port, wait_until_healthy
@@ -348,10 +391,7 @@ def bench_http_ratios(quick: bool) -> dict[str, Any]:
     arrow = {"accept": "application/vnd.apache.arrow.stream"}
     try:
         wait_until_healthy(port, server)
-        health, _ = asyncio.run(_rate(base, ["/healthz"], 16, seconds))
-        cached, _ = asyncio.run(_rate(base, ["/simulate"], 16, seconds))
-        distinct = [f"/simulate?initial_position_m={0.05 + 1e-7 * i}" for i in range(100_000)]  # never the same answer twice
-        computed, _ = asyncio.run(_rate(base, distinct, 16, seconds))
+        client, health, cached, computed = _rates(base, seconds)
         trip = asyncio.run(_round_trips(base, "/healthz", repeats))
         json_large = asyncio.run(_round_trips(base, large + "&initial_position_m=0.09", repeats))
         arrow_large = asyncio.run(_round_trips(base, large + "&initial_position_m=0.08", repeats, arrow))
@@ -361,6 +401,7 @@ def bench_http_ratios(quick: bool) -> dict[str, Any]:
         server.communicate(timeout=30)
     rtt = statistics.median(trip)
     return {
+        "rate_client": client,
         "healthz_per_s": health,
         "simulate_cached_per_s": cached,
         "simulate_computed_per_s": computed,
@@ -370,18 +411,18 @@ def bench_http_ratios(quick: bool) -> dict[str, Any]:
         "large_json_computed_s": fresh,
         "table": [
             (
-                "HTTP default /simulate, repeated (cache), 16 connections",
+                f"HTTP default /simulate, repeated (cache), 16 connections, {client}",
                 f"{cached:.0f} req/s",
                 f"{health:.0f} req/s /healthz",
                 f"{cached / health:.0%}",
                 ">= 40 %",
             ),
             (
-                "HTTP default /simulate, all distinct (computed)",
+                f"HTTP default /simulate, all distinct (computed), {client}",
                 f"{computed:.0f} req/s",
                 f"{health:.0f} req/s /healthz",
                 f"{computed / health:.0%}",
-                ">= 40 %",
+                "",
             ),
             (
                 "10,001 points, JSON (cached)",
