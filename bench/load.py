@@ -5,8 +5,8 @@ Each scenario starts the service on a free loopback port with the settings it ne
 
 * ``mix``: 50 keep-alive clients (each its own address, through the trusted-proxy setting) cycling through
   valid runs, look-ups, bad requests, oversized bodies, health checks and, once a cycle, the worst valid
-  request of one endpoint (each endpoint's in turn); fails on any 5xx but the deliberate 503, or memory
-  growth over 10 %.
+  request of one endpoint (each endpoint's in turn); fails on any 5xx but the deliberate 503, or on memory
+  that grows by more than 5 % in the second half of the run (once the working set has formed).
 * ``crowd``: 16, 50 and 200 closed-loop clients of default ``/simulate`` (the answer cache off, so every
   request computes), first ignoring ``Retry-After`` (retrying at once), then honouring it: the served rate
   against the 16-client one, and the share refused.
@@ -46,7 +46,10 @@ MIX = (  # (label, method, path, body): one cycle of a client
     ("oversized", "POST", "/simulate", b'{"pad": "' + b"x" * 70_000 + b'"}'),
     ("health", "GET", "/healthz", b""),
 )
-MAX_RSS_GROWTH = 0.10  # memory may settle, but not grow by more than a tenth under a steady load
+# Memory settles in the first part of a run (the working set of concurrent large answers, the allocator's
+# per-thread arenas: about 30 MB here); from then on it may not grow by more than this (a leak would).
+MAX_RSS_GROWTH = 0.05
+SETTLE_FRACTION = 0.5  # the share of the run after which memory counts as settled
 PAGE_ASSETS = ("/", "/static/app.css", "/static/main.js", "/static/form.js", "/static/results.js", "/static/player.js", "/fluids")
 CROWD_SIZES = (16, 50, 200)
 REFUSED = (429, 503)
@@ -140,11 +143,15 @@ def scenario_mix(seconds: float, clients: int = 50) -> dict[str, Any]:
                 results[label].append((status, latency))
             client.close()
 
-        async def run() -> None:
+        async def run() -> float:
             deadline = time.perf_counter() + seconds
-            await asyncio.gather(*(one(k, deadline) for k in range(clients)))
+            load = asyncio.gather(*(one(k, deadline) for k in range(clients)))
+            await asyncio.sleep(seconds * SETTLE_FRACTION)
+            settled = rss_mb(server.pid)[0]
+            await load
+            return settled
 
-        asyncio.run(run())
+        rss_settled = asyncio.run(run())
         rss_after, rss_peak = rss_mb(server.pid)
     print(f"\nmix: {clients} clients for {seconds:g} s")
     print(f"{'kind':10} {'requests':>9} {'statuses':32} {'p50 ms':>8} {'p95 ms':>8} {'p99 ms':>8}")
@@ -158,11 +165,14 @@ def scenario_mix(seconds: float, clients: int = 50) -> dict[str, Any]:
         p50, p95, p99 = (percentile(latencies, q) * 1e3 for q in (0.5, 0.95, 0.99))
         print(f"{label:10} {len(samples):9d} {shown:32} {p50:8.1f} {p95:8.1f} {p99:8.1f}")
         failures += [f"{label}: {count} x {code}" for code, count in statuses.items() if (code >= 500 and code != 503) or code == 0]
-    growth = (rss_after - rss_before) / rss_before
-    print(f"server RSS: {rss_before:.0f} MB before, {rss_after:.0f} MB after ({100 * growth:+.1f} %), peak {rss_peak:.0f} MB")
+    growth = (rss_after - rss_settled) / rss_settled
+    print(
+        f"server RSS: {rss_before:.0f} MB before, {rss_settled:.0f} MB after {100 * SETTLE_FRACTION:.0f} % of the run, "
+        f"{rss_after:.0f} MB at the end ({100 * growth:+.1f} % since), peak {rss_peak:.0f} MB"
+    )
     if growth > MAX_RSS_GROWTH:
         failures.append(f"RSS grew {100 * growth:.1f} %")
-    return {"kinds": kinds, "rss_before_mb": rss_before, "rss_after_mb": rss_after, "failures": failures}
+    return {"kinds": kinds, "rss_before_mb": rss_before, "rss_settled_mb": rss_settled, "rss_after_mb": rss_after, "failures": failures}
 
 
 # --- crowd -------------------------------------------------------------------------------------------------
