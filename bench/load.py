@@ -5,8 +5,8 @@ Each scenario starts the service on a free loopback port with the settings it ne
 
 * ``mix``: 50 keep-alive clients (each its own address, through the trusted-proxy setting) cycling through
   valid runs, look-ups, bad requests, oversized bodies, health checks and, once a cycle, the worst valid
-  request of one endpoint (each endpoint's in turn); fails on any 5xx but the deliberate 503, or on memory
-  that grows by more than 5 % in the second half of the run (once the working set has formed).
+  request of one endpoint (each endpoint's in turn); fails on any 5xx but the deliberate 503, on memory
+  over 300 MB, or on memory that grows by more than 10 % in the second half of the run.
 * ``crowd``: 16, 50 and 200 closed-loop clients of default ``/simulate`` (the answer cache off, so every
   request computes), first ignoring ``Retry-After`` (retrying at once), then honouring it: the served rate
   against the 16-client one, and the share refused.
@@ -46,9 +46,11 @@ MIX = (  # (label, method, path, body): one cycle of a client
     ("oversized", "POST", "/simulate", b'{"pad": "' + b"x" * 70_000 + b'"}'),
     ("health", "GET", "/healthz", b""),
 )
-# Memory settles in the first part of a run (the working set of concurrent large answers, the allocator's
-# per-thread arenas: about 30 MB here); from then on it may not grow by more than this (a leak would).
-MAX_RSS_GROWTH = 0.05
+# Memory settles in steps over the first minute of the mix (the working set of concurrent large answers and
+# the allocator's per-thread arenas: 227 MB idle, 256-257 MB from then on in a 150 s run); in the second half
+# of a run it may not grow by more than this, a step included (a leak grows with every request), ...
+MAX_RSS_GROWTH = 0.10
+MAX_RSS_MB = 300.0  # ... nor pass the memory target of python -m bench
 SETTLE_FRACTION = 0.5  # the share of the run after which memory counts as settled
 PAGE_ASSETS = ("/", "/static/app.css", "/static/main.js", "/static/form.js", "/static/results.js", "/static/player.js", "/fluids")
 CROWD_SIZES = (16, 50, 200)
@@ -170,6 +172,8 @@ def scenario_mix(seconds: float, clients: int = 50) -> dict[str, Any]:
         f"server RSS: {rss_before:.0f} MB before, {rss_settled:.0f} MB after {100 * SETTLE_FRACTION:.0f} % of the run, "
         f"{rss_after:.0f} MB at the end ({100 * growth:+.1f} % since), peak {rss_peak:.0f} MB"
     )
+    if rss_peak > MAX_RSS_MB:
+        failures.append(f"RSS peaked at {rss_peak:.0f} MB")
     if growth > MAX_RSS_GROWTH:
         failures.append(f"RSS grew {100 * growth:.1f} %")
     return {"kinds": kinds, "rss_before_mb": rss_before, "rss_settled_mb": rss_settled, "rss_after_mb": rss_after, "failures": failures}
