@@ -279,3 +279,34 @@ def test_a_queue_full_of_dear_work_still_lets_cheap_work_through() -> None:
     assert quick.status_code == 200, quick.text[:200]
     assert refused.status_code == 503
     assert [r.status_code for r in first] == [200, 200]
+
+
+def test_every_warm_up_request_is_answered_in_full() -> None:
+    """The warm-up's client stays connected after its body, so no example is cancelled as abandoned."""
+    app = build_app(warm_up=True)
+
+    async def go() -> str:
+        async with app.router.lifespan_context(app), _client(app) as client:
+            return (await client.get("/metrics")).text
+
+    counts = [line for line in asyncio.run(go()).splitlines() if line.startswith("viscospring_requests_total")]
+    warmed = [line for line in counts if "/readyz" not in line and "/metrics" not in line]
+    assert any('route="/convergence"' in line for line in warmed)
+    assert all('status="200"' in line for line in warmed), warmed
+
+
+def test_the_warm_up_client_does_not_disconnect() -> None:
+    from app.web.warmup import _Receive
+
+    async def go() -> tuple[dict[str, Any], bool]:
+        receive = _Receive(b"{}")
+        first = await receive()
+        try:
+            await asyncio.wait_for(receive(), 0.05)
+        except TimeoutError:
+            return first, True
+        return first, False
+
+    first, waited = asyncio.run(go())
+    assert first == {"type": "http.request", "body": b"{}", "more_body": False}
+    assert waited

@@ -6,6 +6,7 @@ the requests from the app's own OpenAPI document (each operation with its docume
 
 from __future__ import annotations
 
+import asyncio
 import time
 from typing import Any
 
@@ -94,13 +95,16 @@ async def warm_routes(app: ASGIApp, openapi: dict[str, Any]) -> None:
 
 
 class _Receive:
-    """The request body once, then a disconnect."""
+    """The request body once, then a client that stays (so the run is not cancelled as abandoned)."""
 
     def __init__(self, body: bytes) -> None:
         self.messages: list[Message] = [{"type": "http.request", "body": body, "more_body": False}]
 
     async def __call__(self) -> Message:
-        return self.messages.pop() if self.messages else {"type": "http.disconnect"}
+        if self.messages:
+            return self.messages.pop()
+        await asyncio.Event().wait()  # until the disconnect watcher is cancelled at the end of the run
+        raise AssertionError("unreachable")
 
 
 async def _discard(_: Message) -> None:
