@@ -62,6 +62,21 @@ def test_schiller_naumann_drag_coefficient_form(reynolds: float) -> None:
     assert cd == pytest.approx(24 / reynolds * (1 + 0.15 * reynolds**0.687), rel=1e-12)
 
 
+def test_schiller_naumann_is_continuous_where_it_meets_the_newton_regime() -> None:
+    """The join is where 24/Re (1 + 0.15 Re^0.687) = 0.44 (Re = 988.9), so the force does not jump there."""
+    from scipy.optimize import brentq
+
+    from app.model.drag.schiller_naumann import NEWTON_DRAG_COEFFICIENT, RE_MAX
+
+    meeting = brentq(lambda re: 24 / re * (1 + 0.15 * re**0.687) - NEWTON_DRAG_COEFFICIENT, 100.0, 5000.0, xtol=1e-13)
+    assert pytest.approx(meeting, rel=1e-13) == RE_MAX
+    s = sphere(LAWS["schiller_naumann"])
+    v_join = RE_MAX * 1e-3 / (1000.0 * 0.01)
+    below, above = (float(s.drag_force_n(v_join * (1 + d))) for d in (-1e-12, 1e-12))
+    assert above == pytest.approx(below, rel=1e-10)  # the old switch at Re = 1000 jumped by 0.39 %
+    assert (0.0, pytest.approx(v_join)) == LAWS["schiller_naumann"].nonsmooth_speeds_m_per_s(s)
+
+
 def test_schiller_naumann_tends_to_stokes() -> None:
     sn, st = sphere(LAWS["schiller_naumann"]), sphere(LAWS["stokes"])
     for v in (1e-6, 1e-8, 1e-10):  # Re = 1e-2 ... 1e-6

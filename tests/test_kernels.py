@@ -85,3 +85,17 @@ def test_a_damaged_cache_is_rebuilt_elsewhere_not_a_traceback(tmp_path: Path) ->
     assert second.stdout == first.stdout
     assert "Traceback" not in second.stderr
     assert "is damaged" in second.stderr
+
+
+def test_a_changed_module_constant_gets_new_kernels() -> None:
+    """Numba freezes a global number into the kernel; the digest that names the kernel must see it change."""
+    from app.integrators.compiled import Dynamics
+
+    source = "def acceleration(t, x, v, p):\n    return -LIMIT * x\n"
+    digests = []
+    for limit in (1.0, 2.0, 2.0):
+        scope: dict = {"LIMIT": limit}
+        exec(source, scope)  # the same code, read in a module whose constant differs
+        digests.append(Dynamics("probe", scope["acceleration"]).digest)
+    assert digests[0] != digests[1]
+    assert digests[1] == digests[2]

@@ -64,8 +64,15 @@ class Dynamics:
 
     @cached_property
     def digest(self) -> str:
-        """A digest of the acceleration's bytecode and constants: a changed function gets new kernels."""
-        return hashlib.sha256(marshal.dumps(self.acceleration.__code__)).hexdigest()[:DIGEST_CHARS]
+        """A digest of the acceleration's bytecode, constants and the module-level numbers it reads.
+
+        Numba freezes a global number into the compiled code, and the template's cache entry does not know
+        the acceleration's module: a changed function, or a changed constant it reads, gets new kernels.
+        """
+        code = self.acceleration.__code__
+        scope = self.acceleration.__globals__
+        frozen = sorted((name, repr(scope[name])) for name in code.co_names if isinstance(scope.get(name), int | float | bool | str))
+        return hashlib.sha256(marshal.dumps(code) + repr(frozen).encode()).hexdigest()[:DIGEST_CHARS]
 
     @cached_property
     def compiled(self) -> Kernel:

@@ -1,9 +1,12 @@
-"""Schiller-Naumann: Stokes drag corrected for inertia up to Re = 1000, Newton drag (C_d = 0.44) above.
+"""Schiller-Naumann: Stokes drag corrected for inertia, joined continuously to Newton drag (C_d = 0.44).
 
-``F = 6 pi eta r v (1 + 0.15 Re^0.687)`` for Re < 1000 (L. Schiller and A. Naumann, "Uber die
-grundlegenden Berechnungen bei der Schwerkraftaufbereitung", Z. Ver. Dtsch. Ing. 77, 318-320 (1933));
-``C_d = 0.44`` above, the Newton-regime value of R. Clift, J. R. Grace and M. E. Weber, *Bubbles,
-Drops, and Particles* (Academic Press, 1978), table 5.2. Tends to Stokes drag as Re -> 0.
+``F = 6 pi eta r v (1 + 0.15 Re^0.687)``, i.e. ``C_d = 24/Re (1 + 0.15 Re^0.687)`` (L. Schiller and
+A. Naumann, "Uber die grundlegenden Berechnungen bei der Schwerkraftaufbereitung", Z. Ver. Dtsch. Ing.
+77, 318-320 (1933)), up to the Reynolds number where that curve meets ``C_d = 0.44``, Re = 988.9;
+``C_d = 0.44`` above, the Newton-regime value (R. Clift, J. R. Grace and M. E. Weber, *Bubbles, Drops,
+and Particles*, Academic Press, 1978, ch. 5: the join of the two regimes is theirs, not Schiller and
+Naumann's). The force is continuous; its slope jumps at the join and its second derivative at v = 0.
+Tends to Stokes drag as Re -> 0.
 """
 
 from __future__ import annotations
@@ -22,8 +25,8 @@ from app.model.drag.stokes import stokes_coefficient_kg_per_s
 if TYPE_CHECKING:
     from app.model.sphere import SphereOnSpring
 
-RE_MAX = 1000.0  # the correlation's upper end; C_d is nearly constant above it
-NEWTON_DRAG_COEFFICIENT = 0.44  # C_d above Re = 1000 (Clift, Grace and Weber 1978)
+NEWTON_DRAG_COEFFICIENT = 0.44  # C_d of the Newton regime (Clift, Grace and Weber 1978)
+RE_MAX = 988.9478531195837  # where 24/Re (1 + 0.15 Re^0.687) = 0.44: C_d is continuous across the switch (tested)
 P_LINEAR = P_DRAG  # c / m_eff [1/s]
 P_QUADRATIC = P_DRAG + 1  # 1/2 rho_f 0.44 pi r^2 / m_eff [1/m]
 P_RE_PER_SPEED = P_DRAG + 2  # rho_f 2r / eta [s/m]; infinite in an inviscid fluid
@@ -50,11 +53,13 @@ class SchillerNaumann(DragLaw):
     name = "schiller_naumann"
     label = "Schiller-Naumann"
     prose = "the Schiller-Naumann correlation"
-    formula = "F = 6 pi eta r v (1 + 0.15 Re^0.687) for Re < 1000, C_d = 0.44 above"
-    description = "Stokes drag with Schiller and Naumann's inertia correction up to Re = 1000, C_d = 0.44 above: Re up to 2e5."
+    formula = "F = 6 pi eta r v (1 + 0.15 Re^0.687) up to Re = 988.9, where C_d reaches 0.44; C_d = 0.44 above"
+    description = (
+        "Stokes drag with Schiller and Naumann's inertia correction, joined continuously to C_d = 0.44 at Re = 988.9: Re up to 2e5."
+    )
     reference = (
-        "L. Schiller and A. Naumann, Z. Ver. Dtsch. Ing. 77, 318-320 (1933); C_d = 0.44 above Re = 1000 from "
-        "R. Clift, J. R. Grace and M. E. Weber, Bubbles, Drops, and Particles (Academic Press, 1978)"
+        "L. Schiller and A. Naumann, Z. Ver. Dtsch. Ing. 77, 318-320 (1933); the Newton regime C_d = 0.44 and its join "
+        "from R. Clift, J. R. Grace and M. E. Weber, Bubbles, Drops, and Particles (Academic Press, 1978)"
     )
     linear = False
     reynolds_range = (0.0, DRAG_CRISIS_REYNOLDS)
@@ -84,6 +89,6 @@ class SchillerNaumann(DragLaw):
         return stokes_coefficient_kg_per_s(system)
 
     def nonsmooth_speeds_m_per_s(self, system: SphereOnSpring) -> tuple[float, ...]:
-        """``|v|^1.687`` at v = 0, and the switch to the Newton regime at Re = 1000."""
+        """``|v|^1.687`` at v = 0, and the join with the Newton regime at Re = 988.9 (a kink: the slope jumps)."""
         per_speed = _reynolds_per_speed(system)
         return (0.0,) if not math.isfinite(per_speed) else (0.0, RE_MAX / per_speed)
