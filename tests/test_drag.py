@@ -157,6 +157,27 @@ def test_a_light_sphere_rests_above_the_unloaded_length() -> None:
     assert any("lighter than the fluid" in w for w in out["warnings"])
 
 
+@pytest.mark.parametrize(
+    ("mass_kg", "spring_n_per_m", "fluid", "expected"),
+    [
+        (0.5, 10.0, (1.526e-3, 13534.0), "compressed by 6.46 m"),  # the default sphere in mercury: it floats, 65 diameters
+        (5.0, 1.0, WATER, "stretched by 43.9 m"),  # a heavy sphere on a soft spring
+        (0.5, 10.0, GLYCERIN, None),  # 1.6 diameters above: plausible
+    ],
+)
+def test_an_implausible_rest_position_is_warned_about(mass_kg: float, spring_n_per_m: float, fluid: tuple, expected: str | None) -> None:
+    s = SphereOnSpring(mass_kg, 0.05, spring_n_per_m, *fluid, 0.1, orientation=Orientation.VERTICAL)
+    out = simulate(s, Numerics(1.0, 0.01, ("rk4",), 1e-6, 1e-9, 10))
+    far = [w for w in out["warnings"] if "sphere diameters" in w]
+    if expected is None:
+        assert not far
+    else:
+        assert len(far) == 1, out["warnings"]
+        assert expected in far[0]
+    horizontal = simulate(SphereOnSpring(mass_kg, 0.05, spring_n_per_m, *fluid, 0.1), Numerics(1.0, 0.01, ("rk4",), 1e-6, 1e-9, 10))
+    assert not [w for w in horizontal["warnings"] if "sphere diameters" in w]
+
+
 # --- reference solutions and errors -------------------------------------------------------------
 @pytest.mark.parametrize("law", [LAWS["quadratic"], LAWS["schiller_naumann"]])
 def test_nonlinear_laws_are_measured_against_a_reference(law: DragLaw) -> None:

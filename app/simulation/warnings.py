@@ -15,6 +15,9 @@ from app.simulation.text import g, sci
 ADDED_MASS_NOTE_FRACTION = 0.05  # an added mass above 5 % of the sphere's changes w0 by more than 2 %
 ACCURACY_WARNING_FRACTION = 1e-2  # an error of 1 % of the amplitude is visible on a plot
 ACCURACY_TARGET_FRACTION = 1e-3  # the step a warning recommends aims at 0.1 %
+# A sphere on a lab spring rests within a few of its diameters of the spring's unloaded length; ten and more
+# means a spring metres long (or, for a floating sphere, one held compressed far beyond what it could bear).
+EQUILIBRIUM_WARNING_DIAMETERS = 10.0
 
 
 def _drag_warnings(system: SphereOnSpring, described: dict[str, Any]) -> list[str]:
@@ -53,10 +56,32 @@ def physics_warnings(system: SphereOnSpring, described: dict[str, Any]) -> list[
             )
     if system.added_mass and law_carries_added_mass:
         warnings.append(f"{law.name} already includes the added mass; added_mass=true adds nothing more.")
-    if system.orientation is Orientation.VERTICAL and system.lighter_than_fluid:
+    if system.orientation is Orientation.VERTICAL:
+        warnings += _equilibrium_warnings(system)
+    return warnings
+
+
+def _equilibrium_warnings(system: SphereOnSpring) -> list[str]:
+    """A floating sphere, and a rest position implausibly far from the spring's unloaded length."""
+    x_eq = system.equilibrium_position_m
+    diameters = abs(x_eq) / (2.0 * system.radius_m)
+    warnings = []
+    if system.lighter_than_fluid:
         warnings.append(
             f"The sphere ({g(system.sphere_density_kg_m3)} kg/m3) is lighter than the fluid ({g(system.fluid_density_kg_m3)} kg/m3): "
-            f"buoyancy pulls it up, so it rests {g(-system.equilibrium_position_m)} m above the spring's unloaded length."
+            f"buoyancy pulls it up, so it rests {g(-x_eq)} m above the spring's unloaded length."
+        )
+    if diameters <= EQUILIBRIUM_WARNING_DIAMETERS:
+        return warnings
+    if system.lighter_than_fluid:
+        warnings.append(
+            f"To hold the floating sphere down the spring must stay compressed by {g(-x_eq)} m ({g(diameters)} sphere diameters): "
+            "a spring of this stiffness would buckle long before; a stiffer spring or a denser sphere keeps it plausible."
+        )
+    else:
+        warnings.append(
+            f"At rest the spring is stretched by {g(x_eq)} m ({g(diameters)} sphere diameters): a real spring this soft under this "
+            "load would be metres long; check spring_constant_n_per_m, the mass and the fluid."
         )
     return warnings
 
