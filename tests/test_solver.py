@@ -271,3 +271,62 @@ def test_compiled_kernels_are_cached_and_release_the_gil(template, signature) ->
     kernel = compiled.specialise(template, signature, oscillator)
     assert kernel.targetoptions.get("nogil") is True
     assert kernel._cache.__class__.__name__ != "NullCache"
+
+
+# --- systems with memory: auxiliary states beside [x, v] ------------------------------------------------------
+def _memory_acceleration(t, x, v, z, p):  # noqa: ARG001
+    return -p[0] * x - p[1] * v - p[2] * (z[0] + z[1])
+
+
+def _memory_auxiliary(t, x, v, a, z, p, dz):  # noqa: ARG001
+    dz[0] = a - p[3] * z[0]
+    dz[1] = a - p[4] * z[1]
+
+
+MEMORY_PARAMS = np.array([4.0, 0.1, 0.3, 2.0, 15.0])
+MEMORY_Z0 = np.array([0.05, 0.05])
+
+
+@pytest.fixture(scope="module")
+def memory_system() -> tuple[object, object]:
+    """A toy system with two filtered-acceleration modes, and its DOP853 solution at rtol 1e-13 as the truth."""
+    from scipy.integrate import solve_ivp
+
+    from app.integrators.compiled import Dynamics
+
+    dynamics = Dynamics("toy_memory", _memory_acceleration, _memory_auxiliary)
+    p = MEMORY_PARAMS
+
+    def f(t: float, y: np.ndarray) -> list[float]:
+        a = _memory_acceleration(t, y[0], y[1], y[2:], p)
+        return [y[1], a, a - p[3] * y[2], a - p[4] * y[3]]
+
+    truth = solve_ivp(f, (0, 5), [0.1, 0.05, *MEMORY_Z0], method="DOP853", rtol=1e-13, atol=1e-15, dense_output=True)
+    return dynamics, truth
+
+
+@pytest.mark.parametrize(("name", "order"), [("euler", 1), ("semi_implicit_euler", 1), ("rk4", 4)])
+def test_fixed_step_methods_keep_their_order_with_auxiliary_states(memory_system: tuple, name: str, order: int) -> None:
+    dynamics, truth = memory_system
+    errors = []
+    for h in (0.01, 0.005, 0.0025):
+        plan = solver.plan_steps(5.0, h, 500, 1e-9)
+        run = solver.integrate_fixed(solver.METHODS[name], dynamics, MEMORY_PARAMS, 0.1, 0.05, plan, 1e6, z0=MEMORY_Z0)
+        errors.append(np.max(np.abs(run.x - truth.sol(plan.sample_times)[0])))
+    observed = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    np.testing.assert_allclose(observed, order, atol=0.1)
+
+
+@pytest.mark.parametrize("name", ["rk45", "dop853", "radau", "bdf", "lsoda"])
+def test_adaptive_methods_carry_auxiliary_states(memory_system: tuple, name: str) -> None:
+    dynamics, truth = memory_system
+    t = np.linspace(0.0, 5.0, 101)
+    run = solver.METHODS[name].integrate(dynamics, MEMORY_PARAMS, 0.1, 0.05, 5.0, t, 1e-8, 1e-11, 10**6, z0=MEMORY_Z0)
+    assert np.max(np.abs(run.x - truth.sol(t)[0])) < 1e-7
+    assert run.final_x == pytest.approx(truth.sol(5.0)[0], abs=1e-7)
+
+
+def test_a_system_with_memory_needs_its_initial_auxiliary_states(memory_system: tuple) -> None:
+    dynamics, _ = memory_system
+    with pytest.raises(TypeError, match="z0"):
+        solver.integrate_fixed(solver.RK4, dynamics, MEMORY_PARAMS, 0.1, 0.0, solver.plan_steps(1.0, 0.1, 10, 1e-9), 1e6)

@@ -5,6 +5,11 @@ seconds for ``t``) enters as :class:`Dynamics`: a key and a plain Python functio
 ``a(t_s, x_m, v_m_per_s, params) -> a_m_per_s2`` that numba can compile, with a ``float64``
 parameter array whose layout only the problem knows.
 
+A system with memory adds auxiliary first-order states ``z`` (a history force written as a sum of
+decaying modes): then ``a(t, x, v, z, params)`` and ``auxiliary(t, x, v, a, z, params, dz)``, which
+writes ``dz/dt`` into ``dz``, so the state is ``[x, v, z_1 .. z_m]``. The integrators know only that
+shape, never what the states mean.
+
 Every integrator loop is written once, as a *template* that calls the module-level name
 ``ACCELERATION``. :func:`specialise` compiles a copy of the template in which that name is the
 problem's own compiled acceleration, so numba sees a direct call and inlines it (a first-class
@@ -35,7 +40,13 @@ import numpy as np
 from numba import config, types
 
 ACCELERATION_SIGNATURE = types.float64(types.float64, types.float64, types.float64, types.float64[::1])
-"""``a(t_s, x_m, v_m_per_s, params) -> a_m_per_s2``: the only way a problem enters."""
+"""``a(t_s, x_m, v_m_per_s, params) -> a_m_per_s2``: how a memoryless problem enters."""
+MEMORY_ACCELERATION_SIGNATURE = types.float64(types.float64, types.float64, types.float64, types.float64[::1], types.float64[::1])
+"""``a(t_s, x_m, v_m_per_s, z, params) -> a_m_per_s2``: the acceleration of a system with auxiliary states ``z``."""
+AUXILIARY_SIGNATURE = types.void(
+    types.float64, types.float64, types.float64, types.float64, types.float64[::1], types.float64[::1], types.float64[::1]
+)
+"""``auxiliary(t_s, x_m, v_m_per_s, a_m_per_s2, z, params, dz)``: writes ``dz/dt`` of the auxiliary states into ``dz``."""
 
 DIGEST_CHARS = 12  # 48 bits of SHA-256: no two accelerations of one installation collide
 
@@ -43,7 +54,8 @@ CACHE_DAMAGE = (EOFError, pickle.UnpicklingError, OSError)  # what a truncated o
 NO_LOCATOR = "no locator available"  # numba's words when no cache directory is writable
 log = logging.getLogger("viscospring.kernels")
 
-AccelerationFunction = Callable[[float, float, float, np.ndarray], float]
+AccelerationFunction = Callable[..., float]
+AuxiliaryFunction = Callable[..., None]
 Kernel = Any
 """A numba dispatcher: called like the Python function it compiles; numba gives it no static type."""
 
@@ -52,11 +64,18 @@ Kernel = Any
 class Dynamics:
     """``x'' = a(t, x, v; p)`` as the integrators see it: a name for its compiled kernels and the acceleration.
 
+    With ``auxiliary`` the system has memory: ``x'' = a(t, x, v, z; p)`` and ``z' = auxiliary(t, x, v, a, z; p)``.
     ``key`` must be unique among problems and a valid Python identifier part (it names cache files).
     """
 
     key: str
     acceleration: AccelerationFunction
+    auxiliary: AuxiliaryFunction | None = None
+
+    @property
+    def has_memory(self) -> bool:
+        """Whether the system carries auxiliary states (and its acceleration reads them)."""
+        return self.auxiliary is not None
 
     def __post_init__(self) -> None:
         if not self.key.isidentifier():
@@ -69,15 +88,26 @@ class Dynamics:
         Numba freezes a global number into the compiled code, and the template's cache entry does not know
         the acceleration's module: a changed function, or a changed constant it reads, gets new kernels.
         """
-        code = self.acceleration.__code__
-        scope = self.acceleration.__globals__
-        frozen = sorted((name, repr(scope[name])) for name in code.co_names if isinstance(scope.get(name), int | float | bool | str))
-        return hashlib.sha256(marshal.dumps(code) + repr(frozen).encode()).hexdigest()[:DIGEST_CHARS]
+        digest = hashlib.sha256()
+        for function in (self.acceleration, self.auxiliary):
+            if function is None:
+                continue
+            code, scope = function.__code__, function.__globals__
+            frozen = sorted((name, repr(scope[name])) for name in code.co_names if isinstance(scope.get(name), int | float | bool | str))
+            digest.update(marshal.dumps(code) + repr(frozen).encode())
+        return digest.hexdigest()[:DIGEST_CHARS]
 
     @cached_property
     def compiled(self) -> Kernel:
-        """The acceleration compiled for :data:`ACCELERATION_SIGNATURE` (or loaded from numba's cache)."""
-        return jit(self.acceleration, ACCELERATION_SIGNATURE)
+        """The acceleration compiled for its signature (or loaded from numba's cache)."""
+        return jit(self.acceleration, MEMORY_ACCELERATION_SIGNATURE if self.has_memory else ACCELERATION_SIGNATURE)
+
+    @cached_property
+    def compiled_auxiliary(self) -> Kernel:
+        """The auxiliary states' derivative compiled for :data:`AUXILIARY_SIGNATURE`; only for a system with memory."""
+        if self.auxiliary is None:
+            raise TypeError(f"{self.key} has no auxiliary states")
+        return jit(self.auxiliary, AUXILIARY_SIGNATURE)
 
 
 def _fresh_cache_directory(reason: str) -> None:
@@ -109,8 +139,14 @@ def _unbound_acceleration(t: float, x: float, v: float, params: np.ndarray) -> f
     raise NotImplementedError("a template runs only in a copy made by specialise()")
 
 
+def _unbound_auxiliary(t: float, x: float, v: float, a: float, z: np.ndarray, params: np.ndarray, dz: np.ndarray) -> None:
+    raise NotImplementedError("a template runs only in a copy made by specialise()")
+
+
 ACCELERATION: AccelerationFunction = _unbound_acceleration
 """The name every template calls; :func:`specialise` binds it to a problem's acceleration."""
+AUXILIARY: AuxiliaryFunction = _unbound_auxiliary
+"""The name the templates for systems with memory call for ``dz/dt``; bound by :func:`specialise` too."""
 
 _kernels: dict[tuple[str, str, str], Kernel] = {}
 _lock = threading.Lock()
@@ -128,6 +164,8 @@ def specialise(template: Callable[..., Any], signature: Any, dynamics: Dynamics)
             name = f"{template.__name__}__{dynamics.key}__{dynamics.digest}"
             namespace = dict(template.__globals__)
             namespace["ACCELERATION"] = dynamics.compiled
+            if dynamics.has_memory:
+                namespace["AUXILIARY"] = dynamics.compiled_auxiliary
             copy = pytypes.FunctionType(template.__code__, namespace, name, template.__defaults__, template.__closure__)
             copy.__qualname__ = name
             copy.__doc__ = template.__doc__

@@ -1,8 +1,9 @@
 """Fixed-step integration of ``x'' = a(t, x, v)`` with any :class:`~app.integrators.tableau.ButcherTableau`.
 
-Two compiled loops, each a template specialised per problem (:func:`app.integrators.compiled.specialise`):
-one run sampled on an output grid inside the loop, and a batch of independent cases (one row of
-parameters each) that keeps only their final states and peak speeds.
+Compiled loops, each a template specialised per problem (:func:`app.integrators.compiled.specialise`):
+one run sampled on an output grid inside the loop, the same for a system with memory (auxiliary states
+``z`` stepped with the velocity's weights), and a batch of independent cases (one row of parameters
+each) that keeps only their final states and peak speeds.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 from numba import types
 
 from app.integrators.base import Trajectory
-from app.integrators.compiled import ACCELERATION, Dynamics, specialise
+from app.integrators.compiled import ACCELERATION, AUXILIARY, Dynamics, specialise
 from app.integrators.tableau import ButcherTableau
 
 BATCH_LAST_STEP_REL_TOL = 1e-12  # a final partial step shorter than this fraction of h is rounding, not a step
@@ -142,6 +143,79 @@ def fixed_step_loop(params, x0, v0, h, n_full, h_last, stride, blowup, a, b, b_p
     return x, v, 0
 
 
+MEMORY_LOOP_SIGNATURE = types.Tuple((types.float64, types.float64, types.int64))(
+    types.float64[::1],
+    types.float64,
+    types.float64,
+    types.float64[::1],
+    types.float64,
+    types.int64,
+    types.float64,
+    types.int64,
+    types.float64,
+    *_TABLEAU_TYPES,
+    types.float64[::1],
+    types.float64[::1],
+    types.uint8[::1],
+)
+
+
+def fixed_step_memory_loop(params, x0, v0, z0, h, n_full, h_last, stride, blowup, a, b, b_pos, c, evaluated, out_x, out_v, cancel):  # noqa: ANN201
+    """:func:`fixed_step_loop` for ``[x, v, z]``: ``x' = v``, ``v' = a(t, x, v, z)``, ``z' = auxiliary(t, x, v, a, z)``.
+
+    ``x`` takes the position weights, ``v`` and ``z`` the velocity's (so a partitioned tableau stays one).
+    Returns ``(x, v, diverged_at_step)`` as :func:`fixed_step_loop` does; ``z0`` is left as it was.
+    """
+    s = b.size
+    m = z0.size
+    stage_v = np.empty(s)
+    stage_a = np.zeros(s)
+    stage_dz = np.zeros((s, m))
+    zi = np.empty(m)
+    z = z0.copy()
+    n_steps = n_full + (1 if h_last > 0.0 else 0)
+    x = x0
+    v = v0
+    out_x[0] = x
+    out_v[0] = v
+    for n in range(n_steps):
+        if n % CANCEL_CHECK_STEPS == 0 and cancel[0]:
+            return x, v, -1
+        t = n * h
+        step = h if n < n_full else h_last
+        for i in range(s):
+            xi = x
+            vi = v
+            for q in range(m):
+                zi[q] = z[q]
+            for j in range(i):
+                xi += step * a[i, j] * stage_v[j]
+                vi += step * a[i, j] * stage_a[j]
+                for q in range(m):
+                    zi[q] += step * a[i, j] * stage_dz[j, q]
+            stage_v[i] = vi
+            if evaluated[i]:
+                stage_a[i] = ACCELERATION(t + c[i] * step, xi, vi, zi, params)
+                AUXILIARY(t + c[i] * step, xi, vi, stage_a[i], zi, params, stage_dz[i])
+        dx = 0.0
+        dv = 0.0
+        for i in range(s):
+            dx += b_pos[i] * stage_v[i]
+            dv += b[i] * stage_a[i]
+            for q in range(m):
+                z[q] += step * b[i] * stage_dz[i, q]
+        x += step * dx
+        v += step * dv
+        if not (abs(x) <= blowup and abs(v) <= blowup):
+            return x, v, n + 1
+        if (n + 1) % stride == 0:
+            out_x[(n + 1) // stride] = x
+            out_v[(n + 1) // stride] = v
+    out_x[out_x.size - 1] = x
+    out_v[out_v.size - 1] = v
+    return x, v, 0
+
+
 BATCH_SIGNATURE = types.void(
     types.float64[:, ::1],
     types.float64[::1],
@@ -213,18 +287,26 @@ def integrate_fixed(
     plan: StepPlan,
     blowup: float,
     cancel: np.ndarray | None = None,
+    z0: np.ndarray | None = None,
 ) -> Trajectory:
     """Integrate with a fixed-step tableau on ``plan``; |x| or |v| above ``blowup`` counts as divergence.
 
-    Raises :class:`RunCancelledError` if ``cancel`` (see :func:`cancel_flag`) is set while it runs.
+    A system with memory starts its auxiliary states at ``z0``. Raises :class:`RunCancelledError` if
+    ``cancel`` (see :func:`cancel_flag`) is set while it runs.
     """
     out_x = np.full(plan.n_samples, np.nan)
     out_v = np.full(plan.n_samples, np.nan)
-    kernel = specialise(fixed_step_loop, LOOP_SIGNATURE, dynamics)
+    start: tuple[object, ...] = (x0, v0)
+    if dynamics.has_memory:
+        if z0 is None:
+            raise TypeError(f"{dynamics.key} has auxiliary states: give their initial values z0")
+        kernel = specialise(fixed_step_memory_loop, MEMORY_LOOP_SIGNATURE, dynamics)
+        start = (x0, v0, np.ascontiguousarray(z0, dtype=np.float64))
+    else:
+        kernel = specialise(fixed_step_loop, LOOP_SIGNATURE, dynamics)
     x, v, diverged = kernel(
         np.ascontiguousarray(params, dtype=np.float64),
-        x0,
-        v0,
+        *start,
         plan.h,
         plan.n_full,
         plan.h_last,

@@ -64,12 +64,16 @@ class AdaptiveMethod:
         atol: float | np.ndarray,
         max_rhs_evaluations: int,
         cancel: np.ndarray | None = None,
+        z0: np.ndarray | None = None,
     ) -> Trajectory:
-        """Integrate to ``t_end`` sampled on ``t_eval``; ``EvaluationLimitError`` past the allowance, ``RunCancelledError`` if told."""
+        """Integrate to ``t_end`` sampled on ``t_eval``; ``EvaluationLimitError`` past the allowance, ``RunCancelledError`` if told.
+
+        A system with memory (auxiliary states from ``z0``) runs through SciPy's own implementation of the method.
+        """
         args = (dynamics, params, x0, v0, t_end, t_eval, rtol, atol, max_rhs_evaluations, cancel)
-        if self.tableau is not None:
+        if self.tableau is not None and not dynamics.has_memory:
             return integrate_embedded(self.name, self.tableau, *args)
-        return integrate_scipy(self.name, self.scipy_name, *args)
+        return integrate_scipy(self.name, self.scipy_name, *args, z0=z0)
 
 
 RK45 = AdaptiveMethod(

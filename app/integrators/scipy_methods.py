@@ -1,4 +1,8 @@
-"""SciPy's implicit and switching methods (Radau IIA, BDF, LSODA) on ``y = [x, v]``, bounded in evaluations."""
+"""SciPy's methods on ``y = [x, v]`` (or ``[x, v, z]`` for a system with memory), bounded in evaluations.
+
+Radau IIA, BDF and LSODA always run here; the explicit pairs (RK45, DOP853) run here for systems with
+memory, whose auxiliary states the compiled pairs do not carry.
+"""
 
 from __future__ import annotations
 
@@ -23,28 +27,56 @@ def integrate_scipy(
     atol: float | np.ndarray,
     max_rhs_evaluations: int,
     cancel: np.ndarray | None = None,
+    z0: np.ndarray | None = None,
 ) -> Trajectory:
     """Integrate with :func:`scipy.integrate.solve_ivp` (``f(t, y) = [v, a(t, x, v)]``); ``t_eval`` from its dense output.
 
-    Raises :class:`EvaluationLimitError` once ``max_rhs_evaluations`` is passed; a failure of the
-    method itself (e.g. LSODA on an extremely stiff system) is reported in the trajectory, not raised.
-    Raises :class:`RunCancelledError` if ``cancel`` is set while it runs.
+    A system with memory integrates ``[x, v, z]`` from ``[x0, v0, z0]`` (``z`` at the velocity's
+    absolute tolerance). Raises :class:`EvaluationLimitError` once ``max_rhs_evaluations`` is passed; a
+    failure of the method itself (e.g. LSODA on an extremely stiff system) is reported in the trajectory,
+    not raised. Raises :class:`RunCancelledError` if ``cancel`` is set while it runs.
     """
     acceleration = dynamics.compiled
     p = np.ascontiguousarray(params, dtype=np.float64)
     flag = cancel_flag() if cancel is None else cancel
     count = 0
 
-    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+    def check() -> None:
         nonlocal count
         count += 1
         if count > max_rhs_evaluations:
             raise EvaluationLimitError(name, max_rhs_evaluations)
         if flag[0]:
             raise RunCancelledError(name)
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        check()
         return np.array([y[1], acceleration(t, y[0], y[1], p)])
 
-    sol = solve_ivp(rhs, (0.0, t_end), [x0, v0], method=scipy_name, rtol=rtol, atol=atol, dense_output=True)
+    y0 = [x0, v0]
+    tolerance: float | np.ndarray = atol
+    if dynamics.has_memory:
+        if z0 is None:
+            raise TypeError(f"{dynamics.key} has auxiliary states: give their initial values z0")
+        auxiliary = dynamics.compiled_auxiliary
+        m = len(z0)
+
+        def rhs(t: float, y: np.ndarray) -> np.ndarray:
+            check()
+            z = np.ascontiguousarray(y[2:])
+            out = np.empty(m + 2)
+            out[0] = y[1]
+            out[1] = acceleration(t, y[0], y[1], z, p)
+            dz = np.empty(m)
+            auxiliary(t, y[0], y[1], out[1], z, p, dz)
+            out[2:] = dz
+            return out
+
+        y0 = [x0, v0, *np.asarray(z0, dtype=np.float64)]
+        pair = np.broadcast_to(np.asarray(atol, dtype=np.float64), (2,))
+        tolerance = np.concatenate([pair, np.full(m, pair[1])])
+
+    sol = solve_ivp(rhs, (0.0, t_end), y0, method=scipy_name, rtol=rtol, atol=tolerance, dense_output=True)
     if not sol.success:
         return Trajectory(
             method=name,
