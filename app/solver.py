@@ -9,7 +9,8 @@ parameter array; nothing here knows of springs, fluids or HTTP.
   implicit methods (``radau``, ``bdf``, ``lsoda``).
 * :func:`integrate_fixed` and :func:`integrate_fixed_batch` run a tableau on a :class:`StepPlan`;
   :meth:`AdaptiveMethod.integrate` runs an error-controlled method within an evaluation allowance.
-* :func:`is_stable` and :func:`largest_stable_step` decide a step's linear stability exactly.
+* :func:`is_stable` and :func:`largest_stable_step` decide a step's linear stability exactly;
+  :func:`is_stable_linear` judges a linear system with auxiliary states (:func:`linear_jacobian`).
 """
 
 from app.integrators.base import EvaluationLimitError, Trajectory
@@ -25,7 +26,7 @@ from app.integrators.fixed_step import (
     plan_steps,
 )
 from app.integrators.methods import BDF, DOP853, LSODA, METHODS, RADAU, RK45, AdaptiveMethod, Method
-from app.integrators.stability import is_stable, largest_stable_step, step_matrix
+from app.integrators.stability import is_stable, is_stable_linear, largest_stable_step, linear_jacobian, linear_step_matrix, step_matrix
 from app.integrators.tableau import EULER, RK4, SEMI_IMPLICIT_EULER, ButcherTableau
 
 __all__ = [
@@ -54,7 +55,10 @@ __all__ = [
     "integrate_fixed",
     "integrate_fixed_batch",
     "is_stable",
+    "is_stable_linear",
     "largest_stable_step",
+    "linear_jacobian",
+    "linear_step_matrix",
     "plan_steps",
     "step_matrix",
 ]

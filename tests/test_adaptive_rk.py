@@ -51,7 +51,7 @@ def test_tableaus_are_scipys() -> None:
     np.testing.assert_array_equal(DORMAND_PRINCE_853.e, DOP853.E5)
 
 
-CASES = list(itertools.product(["rk45", "dop853"], list(LAWS), FLUIDS, TOLERANCES))
+CASES = list(itertools.product(["rk45", "dop853"], [n for n, law in LAWS.items() if not law.has_memory], FLUIDS, TOLERANCES))
 
 
 @pytest.mark.parametrize(("name", "law", "fluid", "rtol"), CASES, ids=["-".join(map(str, c)) for c in CASES])

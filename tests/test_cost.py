@@ -50,7 +50,7 @@ QUERIES = [
     {"fluid": "water", "methods": "rk45,dop853", "rtol": 1e-12, "atol": 1e-15, "duration_s": 500},
     {"fluid": "glycerin", "methods": "radau,bdf,lsoda", "rtol": 1e-6, "duration_s": 10},
     {"fluid": "water", "methods": "radau", "rtol": 1e-8, "duration_s": 5},
-    {"fluid": "olive_oil", "drag": "unsteady_stokes", "methods": "rk4,rk45,exact", "max_points": 10000, "duration_s": 100},
+    {"fluid": "olive_oil", "drag": "unsteady_stokes", "methods": "rk4,rk45,exact", "max_points": 10000, "duration_s": 20},
     {"mass_kg": 1e-5, "radius_m": 1e-3, "spring_constant_n_per_m": 1.0, "fluid": "honey", "methods": "rk45,radau", "duration_s": 100},
     {"fluid": "air", "methods": "euler,rk4,exact", "energy_terms": "true", "max_points": 10000, "duration_s": 200, "time_step_s": 1e-3},
 ]

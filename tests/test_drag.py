@@ -12,7 +12,6 @@ from app import solver
 from app.model.drag import DRAG_LAWS as LAWS
 from app.model.drag import DragLaw
 from app.model.drag.base import number
-from app.model.drag.unsteady_stokes import unsteady_stokes_terms
 from app.model.sphere import Orientation, SphereOnSpring
 from app.simulation.errors import RefusedError
 from app.simulation.run import Numerics, simulate
@@ -82,35 +81,6 @@ def test_schiller_naumann_tends_to_stokes() -> None:
     for v in (1e-6, 1e-8, 1e-10):  # Re = 1e-2 ... 1e-6
         assert float(sn.drag_force_n(v)) / float(st.drag_force_n(v)) == pytest.approx(1.0, abs=0.15 * (1e4 * v) ** 0.687 * 1.01)
     assert float(sn.drag_force_n(1e-10)) / float(st.drag_force_n(1e-10)) == pytest.approx(1.0, abs=2e-5)  # Re = 1e-6
-
-
-def test_unsteady_stokes_matches_landau_lifshitz() -> None:
-    r, eta, rho, w = 0.005, 1e-3, 1000.0, 4.0
-    delta = math.sqrt(2 * eta / (rho * w))
-    added, damping = unsteady_stokes_terms(r, eta, rho, w)
-    # F = 6 pi eta r (1 + r/delta) v + 3 pi r^2 sqrt(2 eta rho / w) (1 + 2r/(9 delta)) dv/dt
-    assert damping == pytest.approx(6 * math.pi * eta * r * (1 + r / delta), rel=1e-12)
-    assert added == pytest.approx(3 * math.pi * r**2 * math.sqrt(2 * eta * rho / w) * (1 + 2 * r / (9 * delta)), rel=1e-12)
-
-
-def test_unsteady_stokes_limits() -> None:
-    r, eta, rho = 0.005, 1e-3, 1000.0
-    volume = 4 / 3 * math.pi * r**3
-    added_slow, damping_slow = unsteady_stokes_terms(r, eta, rho, 1e-12)
-    assert damping_slow == pytest.approx(6 * math.pi * eta * r, rel=1e-5)  # -> steady Stokes as w -> 0
-    assert added_slow * 1e-12 < 1e-9  # the inertial force, ~ added mass x w, vanishes
-    added_fast, _ = unsteady_stokes_terms(r, eta, rho, 1e14)
-    assert added_fast == pytest.approx(0.5 * rho * volume, rel=1e-3)  # -> potential-flow added mass as w -> infinity
-
-
-def test_unsteady_stokes_frequency_is_self_consistent() -> None:
-    s = sphere(LAWS["unsteady_stokes"], radius=0.05)
-    w = s.drag_state.quantities["oscillation_angular_frequency_rad_per_s"]
-    assert w is not None
-    assert s.damped_angular_frequency_rad_per_s == pytest.approx(w, rel=1e-12)
-    added, damping = unsteady_stokes_terms(0.05, 1e-3, 1000.0, w)
-    assert s.effective_mass_kg == pytest.approx(0.5 + added)
-    assert s.effective_damping_kg_per_s == pytest.approx(damping)
 
 
 def test_harmonic_balance_of_quadratic_drag() -> None:
@@ -203,10 +173,10 @@ def test_default_water_run_says_stokes_is_wrong_here() -> None:
 
 
 # --- energy bookkeeping with every law ------------------------------------------------------------
-@pytest.mark.parametrize("law", list(LAWS.values()))
+@pytest.mark.parametrize("law", [law for law in LAWS.values() if not law.has_memory])
 @pytest.mark.parametrize("fluid", [WATER, GLYCERIN])
 def test_energy_never_increases_and_drag_work_accounts_for_the_loss(law: DragLaw, fluid: tuple[float, float]) -> None:
-    s = sphere(law, fluid, radius=0.03, added_mass=law is not LAWS["unsteady_stokes"])
+    s = sphere(law, fluid, radius=0.03, added_mass=True)
     duration, h = 5.0, 1e-4
     plan = solver.plan_steps(duration, h, 50_000, 1e-9)
     run = solver.integrate_fixed(solver.RK4, s.dynamics, s.acceleration_parameters, 0.1, 0.0, plan, 1e6)

@@ -102,7 +102,7 @@ def energy_roundoff(system: SphereOnSpring) -> float:
 
 @PROPERTY
 @given(
-    law=st.sampled_from(list(LAWS.values())),
+    law=st.sampled_from([law for law in LAWS.values() if not law.has_memory]),
     mass=masses,
     radius=radii,
     k=stiffnesses,
@@ -172,7 +172,7 @@ def rk4_error_constant(zeta: float, omega_h: float, n_steps: int) -> float:
 
 @PROPERTY
 @given(
-    law=st.sampled_from([law for law in LAWS.values() if law.linear]),
+    law=st.sampled_from([law for law in LAWS.values() if law.linear and law.classical_closed_form]),
     mass=masses,
     radius=radii,
     k=stiffnesses,

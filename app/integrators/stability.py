@@ -4,7 +4,8 @@ On the linear test system ``x'' = -s x - d v`` one step of a tableau is a 2x2 ma
 Its eigenvalues lie in the closed unit disc iff ``|det M| <= 1`` and ``|tr M| <= 1 + det M``
 (the Schur-Cohn conditions for a quadratic). Evaluating ``M`` in exact rationals makes the verdict
 exact even where ``det M - 1`` is far below rounding (explicit Euler without damping grows by
-``h^2 s`` a step).
+``h^2 s`` a step). A linear system with auxiliary states is judged by the spectral radius of its
+step matrix, in floating point.
 """
 
 from __future__ import annotations
@@ -12,6 +13,9 @@ from __future__ import annotations
 from fractions import Fraction
 from typing import Any
 
+import numpy as np
+
+from app.integrators.compiled import Dynamics
 from app.integrators.tableau import ButcherTableau
 
 BISECTION_ITERATIONS = 60  # halves a step interval down to double-precision resolution
@@ -85,3 +89,47 @@ def largest_stable_step(tableau: ButcherTableau, h: float, s: float, d: float) -
         else:
             unstable = middle
     return stable
+
+
+def linear_jacobian(dynamics: Dynamics, params: np.ndarray, auxiliary_states: int) -> np.ndarray:
+    """``J`` of ``y' = f(y)`` for ``y = [x, v, z]`` at t = 0, probed column by column (exact for an affine system)."""
+    size = 2 + auxiliary_states
+    p = np.ascontiguousarray(params, dtype=np.float64)
+
+    def f(y: np.ndarray) -> np.ndarray:
+        z = np.ascontiguousarray(y[2:])
+        out = np.empty(size)
+        out[0] = y[1]
+        if dynamics.has_memory:
+            out[1] = dynamics.compiled(0.0, y[0], y[1], z, p)
+            dz = np.empty(auxiliary_states)
+            dynamics.compiled_auxiliary(0.0, y[0], y[1], out[1], z, p, dz)
+            out[2:] = dz
+        else:
+            out[1] = dynamics.compiled(0.0, y[0], y[1], p)
+        return out
+
+    base = f(np.zeros(size))
+    return np.column_stack([f(column) - base for column in np.eye(size)])
+
+
+def linear_step_matrix(tableau: ButcherTableau, h: float, jacobian: np.ndarray) -> np.ndarray:
+    """One step of ``tableau`` on ``y' = J y`` (``y = [x, v, z...]``): ``x`` takes the position weights, the rest the velocity's."""
+    a, b, b_position = tableau.float_coefficients
+    size = jacobian.shape[0]
+    identity = np.eye(size)
+    stages: list[np.ndarray] = []
+    for i in range(tableau.stages):
+        state = identity + h * sum((a[i][j] * stages[j] for j in range(i)), np.zeros((size, size)))
+        stages.append(jacobian @ state)
+    step = identity.copy()
+    for i, stage in enumerate(stages):
+        step[0] += h * b_position[i] * stage[0]
+        step[1:] += h * b[i] * stage[1:]
+    return step
+
+
+def is_stable_linear(tableau: ButcherTableau, h: float, jacobian: np.ndarray) -> bool:
+    """Whether steps of ``h`` keep every solution of ``y' = J y`` bounded (spectral radius of the step matrix at most 1)."""
+    radius = float(np.max(np.abs(np.linalg.eigvals(linear_step_matrix(tableau, h, jacobian)))))
+    return radius <= 1.0 + STABILITY_FLOAT_MARGIN

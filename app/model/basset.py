@@ -96,6 +96,8 @@ CUT_BAND_LOW = 0.05  # q^2 t below 0.0025 for every t: e^{-q^2 t} is 1 - q^2 t t
 CUT_BAND_HIGH = 8.0  # q^2 t above 64 for every t: e^{-q^2 t} is below 1e-27 there
 CUT_REL_TOL = 1e-12  # each panel's Gauss-Kronrod error estimate, relative to the largest panel's integral
 CUT_MAX_PANELS = 4000  # a bound on the refinement (a few hundred suffice: tested down to zeta = 1e-4 and 1e4)
+CUT_TIME_BLOCK = 2048  # sample times per block of the cut's sum: at most 2048 x CUT_MAX_PANELS x 15 values at once
+PEAK_CUT_SAMPLES = 400  # log-spaced times of the cut's part in a peak search: interpolation error below 1e-4 of it
 ROOT_NEWTON_STEPS = 3  # polishing of each quartic root from numpy's companion-matrix eigenvalues
 
 
@@ -210,21 +212,42 @@ class BassetOscillator:
         """``(y(t) [m], y'(t) [m/s])`` from ``y(0) = y0``, ``y'(0+) = v0`` (poles plus branch cut); t = 0 gives the initial values."""
         t = np.asarray(t, dtype=np.float64)
         flat = t.reshape(-1)
-        s, a, d = self._pole_terms
-        amplitude = a * y0 + d * v0
-        grow = np.exp(np.outer(flat, s))
-        y = (grow @ amplitude).real
-        v = (grow @ (s * amplitude)).real
-        positive = flat > 0.0
-        if np.any(positive):
+        y, v = self._poles_part(flat, y0, v0)
+        positive = np.flatnonzero(flat > 0.0)
+        if positive.size:
             q, wa, wd = self.cut_nodes(float(flat[positive].min()), float(flat[positive].max()))
             weight = wa * y0 + wd * v0
-            decay = np.exp(-np.outer(flat[positive], q * q))
-            y[positive] += decay @ weight
-            v[positive] -= decay @ (q * q * weight)
+            for start in range(0, positive.size, CUT_TIME_BLOCK):  # bounds the (times x nodes) matrix in memory
+                rows = positive[start : start + CUT_TIME_BLOCK]
+                decay = np.exp(-np.outer(flat[rows], q * q))
+                y[rows] += decay @ weight
+                v[rows] -= decay @ (q * q * weight)
         y[flat == 0.0] = y0
         v[flat == 0.0] = v0
         return y.reshape(t.shape), v.reshape(t.shape)
+
+    def _poles_part(self, t: np.ndarray, y0: float, v0: float) -> tuple[np.ndarray, np.ndarray]:
+        """The residues' sum ``(y, y')`` at times ``t`` (a damped oscillation per pole pair)."""
+        s, a, d = self._pole_terms
+        amplitude = a * y0 + d * v0
+        grow = np.exp(np.outer(t, s))
+        return np.ascontiguousarray((grow @ amplitude).real), np.ascontiguousarray((grow @ (s * amplitude)).real)
+
+    def peak_speed(self, t_end_s: float, y0: float, v0: float, samples: int) -> float:
+        """Largest ``|y'|`` over ``[0, t_end_s]`` on ``samples`` equally spaced times.
+
+        The poles' part is evaluated at every time, the smooth branch-cut part on :data:`PEAK_CUT_SAMPLES`
+        times spaced evenly in ``ln t`` and interpolated there (it varies on the scale of ``t`` itself).
+        """
+        t = np.linspace(0.0, t_end_s, samples)
+        _, v = self._poles_part(t, y0, v0)
+        v[0] = v0
+        if t_end_s > 0.0 and samples > 1:
+            coarse = np.geomspace(t[1], t_end_s, PEAK_CUT_SAMPLES)
+            q, wa, wd = self.cut_nodes(float(coarse[0]), t_end_s)
+            cut = -(np.exp(-np.outer(coarse, q * q)) @ (q * q * (wa * y0 + wd * v0)))
+            v[1:] += np.interp(np.log(t[1:]), np.log(coarse), cut)
+        return float(np.max(np.abs(v)))
 
     @cached_property
     def dominant_pair(self) -> complex | None:

@@ -28,7 +28,6 @@ from functools import cached_property
 import numpy as np
 
 from app.integrators.compiled import Dynamics
-from app.model.closed_form import peak_speeds
 from app.model.constants import STANDARD_GRAVITY_M_PER_S2
 from app.model.drag import DEFAULT_DRAG_LAW, DRAG_LAWS, P_CONSTANT, P_STIFFNESS, DragLaw, LawState, valid_drag_law
 from app.model.drag.stokes import stokes_coefficient_kg_per_s
@@ -185,12 +184,18 @@ class SphereOnSpring:
 
     @property
     def decay_rate_per_s(self) -> float:
-        """Amplitude decay rate ``gamma = c / (2 m_eff)`` (not the damping ratio)."""
+        """Amplitude decay rate ``gamma = c / (2 m_eff)`` (not the damping ratio); a law's own poles: ``-Re`` of their mean."""
+        own = self.drag_state.poles_per_s
+        if own is not None:
+            return -0.5 * (own[0] + own[1]).real
         return self.effective_damping_kg_per_s / (2.0 * self.effective_mass_kg)
 
     @property
     def damping_ratio(self) -> float:
-        """``zeta = c / (2 sqrt(k m_eff))``; 1 is critical damping."""
+        """``zeta = c / (2 sqrt(k m_eff))``; 1 is critical damping. A law's own pole pair: ``zeta = -Re s / |s|``."""
+        own = self.drag_state.poles_per_s
+        if own is not None:
+            return self.decay_rate_per_s / math.sqrt(abs(own[0] * own[1]))
         return self.effective_damping_kg_per_s / (2.0 * math.sqrt(self.spring_constant_n_per_m * self.effective_mass_kg))
 
     @property
@@ -208,6 +213,9 @@ class SphereOnSpring:
         """``wd = w0 sqrt(1 - zeta^2)`` for oscillating regimes, else None."""
         if not self.oscillates:
             return None
+        own = self.drag_state.poles_per_s
+        if own is not None:
+            return abs(own[0].imag)
         zeta = self.damping_ratio
         return self.natural_angular_frequency_rad_per_s * math.sqrt((1.0 - zeta) * (1.0 + zeta))
 
@@ -237,7 +245,10 @@ class SphereOnSpring:
 
     @property
     def eigenvalues_per_s(self) -> tuple[complex, complex]:
-        """Roots of ``lambda^2 + 2 gamma lambda + w0^2 = 0``, slow root first (no cancellation)."""
+        """Roots of ``lambda^2 + 2 gamma lambda + w0^2 = 0``, slow root first (no cancellation); or the law's own pole pair."""
+        own = self.drag_state.poles_per_s
+        if own is not None:
+            return own
         gamma = self.decay_rate_per_s
         w0 = self.natural_angular_frequency_rad_per_s
         if gamma <= w0:
@@ -317,8 +328,4 @@ class SphereOnSpring:
         """Largest ``|v(t)|`` of the exact motion over ``[0, duration_s]`` (laws with a closed form)."""
         if not self.has_exact_solution:
             raise NoClosedFormError(self.drag_law.name)
-        x0 = self.initial_position_m - self.equilibrium_position_m
-        gamma, w0 = self.decay_rate_per_s, self.natural_angular_frequency_rad_per_s
-        return float(
-            peak_speeds(duration_s, np.array([x0]), np.array([self.initial_velocity_m_per_s]), np.array([gamma]), np.array([w0]))[0]
-        )
+        return self.drag_law.peak_speed_m_per_s(self, duration_s)

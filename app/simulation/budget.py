@@ -15,6 +15,7 @@ from app import solver
 from app.model.sphere import SphereOnSpring
 from app.simulation.cost import CostEstimate, evaluation_seconds
 from app.simulation.errors import RefusedError
+from app.simulation.memory import adaptive_history_rate, integration_inputs
 from app.simulation.scales import fastest_rate_per_s, stiffness_ratio
 from app.simulation.text import g, sci
 
@@ -43,27 +44,38 @@ def check_output(methods: int, samples: int, smallest_max_points: int) -> None:
 
 
 def check_stiffness(
-    method: solver.AdaptiveMethod, system: SphereOnSpring, duration_s: float, s: float, d: float, limits: WorkLimits
+    method: solver.AdaptiveMethod, system: SphereOnSpring, duration_s: float, s: float, d: float, limits: WorkLimits, rtol: float
 ) -> None:
-    """Refuse an explicit adaptive method whose stability alone would cost more than the budget."""
+    """Refuse an explicit adaptive method whose stability alone would cost more than the budget.
+
+    A history force's fastest mode at ``rtol`` (:func:`~app.simulation.memory.adaptive_history_rate`) counts as a decay rate.
+    """
     if method.real_stability_limit is None:
         return
-    fastest = fastest_rate_per_s(s, d)
+    history = adaptive_history_rate(method, system, rtol) if system.drag_law.has_memory else 0.0
+    fastest = max(fastest_rate_per_s(s, d), history)
     evaluations = duration_s * fastest / method.real_stability_limit * method.evaluations_per_step
     seconds = evaluations * evaluation_seconds(method, system)
     if seconds > limits.cpu_seconds:
+        why = (
+            f"the history force's fastest mode at rtol {g(rtol)} decays at {sci(history)}/s"
+            if history > fastest_rate_per_s(s, d)
+            else f"decay rates differ {sci(stiffness_ratio(s, d))}-fold"
+        )
         raise RefusedError(
             "methods",
             f"{method.name} would need about {sci(evaluations)} evaluations ({seconds:.2g} s of CPU): the system is stiff "
-            f"(decay rates differ {sci(stiffness_ratio(s, d))}-fold) and an explicit method's step is held below "
+            f"({why}) and an explicit method's step is held below "
             f"{g(method.real_stability_limit / fastest)} s; the limit is {limits.cpu_seconds:g} s: use radau, bdf or lsoda",
         )
 
 
-def too_stiff_for(method: solver.AdaptiveMethod, system: SphereOnSpring, duration_s: float, s: float, d: float, limits: WorkLimits) -> bool:
+def too_stiff_for(
+    method: solver.AdaptiveMethod, system: SphereOnSpring, duration_s: float, s: float, d: float, limits: WorkLimits, rtol: float
+) -> bool:
     """Whether :func:`check_stiffness` would refuse ``method`` here."""
     try:
-        check_stiffness(method, system, duration_s, s, d, limits)
+        check_stiffness(method, system, duration_s, s, d, limits, rtol)
     except RefusedError:
         return True
     return False
@@ -107,10 +119,9 @@ class AdaptiveBudget:
         x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
         per_evaluation = evaluation_seconds(method, system)
         allowance = max(int(self.left / per_evaluation), 0)
+        params, z0 = integration_inputs(system, adaptive_history_rate(method, system, rtol), duration_s)
         try:
-            trajectory = method.integrate(
-                system.dynamics, system.acceleration_parameters, x0, v0, duration_s, t, rtol, atol, allowance, self.cancel
-            )
+            trajectory = method.integrate(system.dynamics, params, x0, v0, duration_s, t, rtol, atol, allowance, self.cancel, z0)
         except solver.EvaluationLimitError as exc:
             raise RefusedError(
                 field,

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 from app import solver
 from app.model.sphere import SphereOnSpring
+from app.simulation.memory import adaptive_history_rate, mode_count, step_history_rate
 from app.simulation.methods import EXACT, REFERENCE, REFERENCE_RTOL
 from app.simulation.scales import AMPLITUDE_FLOOR_M, fastest_rate_per_s, linearized
 
@@ -33,12 +34,17 @@ DENSE_SAMPLE_NS = 80.0  # one output time of a compiled pair's dense output (DOP
 SAMPLE_VALUE_NS = 40.0  # one number of one output array: computed (energies) and written as JSON
 EXACT_SAMPLE_NS = 60.0  # one sample of the closed form
 PEAK_SEARCH_S = 50e-6  # the closed form's peak speed
+OWN_EXACT_S = 10e-3  # a law's own exact solution: roots, branch-cut quadrature, peak search (Basset: measured 3-8 ms)
+OWN_EXACT_SAMPLE_NS = 15_000.0  # ... and one sample of it (Basset: 550-830 quadrature nodes, measured 7-15 us)
 STABILITY_ANALYSIS_S = 0.5e-3  # the exact stability verdict and largest stable step of one fixed-step method
 REQUEST_OVERHEAD_S = 1e-3  # validation, the derived quantities, the warnings, a thread hop
 MIN_ADAPTIVE_STEPS = 20  # an error-controlled run takes a few steps whatever the problem
 NONSMOOTH_FACTOR = 2.0  # rejected steps at a kink of the force (v = 0, a switch of regime)
 DECAY_EFOLDS_MARGIN = 1.0  # e-folds beyond the one that takes the motion below the absolute tolerance
 REFERENCE_DENSE_SAMPLES = 4001  # the reference's own dense samples, for the peak speed (see run.REFERENCE_SPEED_SAMPLES)
+MODE_STAGE_NS = 1.5  # one history mode in one stage of a fixed-step loop (measured 1.0-1.3 ns)
+MEMORY_EVALUATION_S = 12e-6  # one SciPy right-hand side of a system with history modes (measured 7-16 us, 25-33 modes)
+MEMORY_IMPLICIT_STEP_FACTOR = 4.0  # SciPy's stiff steps on [x, v, z] against [x, v] (measured 2.2x radau, bdf; 4x lsoda)
 SAFETY = 1.5  # the estimate is an upper bound: about the largest run-to-run and problem-to-problem spread measured
 
 
@@ -70,10 +76,11 @@ class CostEstimate:
         return ", ".join(f"{name} {seconds:.2g} s" for name, seconds in top)
 
 
-def fixed_step_seconds(tableau: solver.ButcherTableau, system: SphereOnSpring, n_steps: int) -> float:
-    """CPU seconds of ``n_steps`` steps of ``tableau`` under the system's drag law."""
+def fixed_step_seconds(tableau: solver.ButcherTableau, system: SphereOnSpring, n_steps: int, h: float, duration_s: float) -> float:
+    """CPU seconds of ``n_steps`` steps of ``h`` of ``tableau`` under the system's drag law (and its history modes)."""
     law_ns = system.drag_law.cost_per_evaluation_ns
-    per_step = tableau.stages * FIXED_STAGE_NS + FIXED_STEP_NS + tableau.evaluations_per_step * law_ns
+    modes = mode_count(step_history_rate(h), duration_s) if system.drag_law.has_memory else 0
+    per_step = tableau.stages * (FIXED_STAGE_NS + modes * MODE_STAGE_NS) + FIXED_STEP_NS + tableau.evaluations_per_step * law_ns
     return SAFETY * n_steps * per_step * NS
 
 
@@ -107,12 +114,16 @@ def adaptive_steps(method: solver.AdaptiveMethod, system: SphereOnSpring, durati
     if method.real_stability_limit is not None:  # the step stays below limit / |lambda|, |lambda| = w0 for an oscillation
         s, d = linearized(system, 0.0)
         largest_rate = max(fastest_rate_per_s(s, d), system.natural_angular_frequency_rad_per_s)
+        if system.drag_law.has_memory:
+            largest_rate = max(largest_rate, adaptive_history_rate(method, system, rtol))
         stability = duration_s * largest_rate / method.real_stability_limit
     return max(accuracy, stability, MIN_ADAPTIVE_STEPS)
 
 
 def evaluation_seconds(method: solver.AdaptiveMethod, system: SphereOnSpring) -> float:
     """CPU seconds of one right-hand-side evaluation of ``method`` under the system's drag law."""
+    if system.drag_law.has_memory:
+        return MEMORY_EVALUATION_S * (MEMORY_IMPLICIT_STEP_FACTOR if method.implicit else 1.0)
     if method.seconds_per_evaluation is not None:
         return method.seconds_per_evaluation
     return (EMBEDDED_EVALUATION_NS + system.drag_law.cost_per_evaluation_ns) * NS
@@ -123,7 +134,11 @@ def adaptive_seconds(
 ) -> float:
     """CPU seconds of one error-controlled run sampled at ``samples`` times."""
     steps = adaptive_steps(method, system, duration_s, rtol, atol)
-    if method.tableau is not None:
+    if system.drag_law.has_memory and method.implicit:
+        seconds = steps * method.seconds_per_step * MEMORY_IMPLICIT_STEP_FACTOR
+    elif system.drag_law.has_memory:
+        seconds = steps * method.evaluations_per_step * MEMORY_EVALUATION_S
+    elif method.tableau is not None:
         seconds = steps * method.evaluations_per_accepted_step * evaluation_seconds(method, system) + samples * DENSE_SAMPLE_NS * NS
     else:
         seconds = steps * method.seconds_per_step
@@ -136,10 +151,18 @@ def reference_seconds(system: SphereOnSpring, duration_s: float, samples: int, m
     return adaptive_seconds(method, system, duration_s, REFERENCE_RTOL, scale, samples)
 
 
+def exact_seconds(system: SphereOnSpring, n_samples: int) -> float:
+    """CPU seconds of the closed form on ``n_samples`` times and its peak speed (a law's own exact solution costs more)."""
+    if system.drag_law.classical_closed_form:
+        return PEAK_SEARCH_S + n_samples * EXACT_SAMPLE_NS * NS
+    return SAFETY * (OWN_EXACT_S + OWN_EXACT_SAMPLE_NS * NS * n_samples)
+
+
 def simulation_cost(
     system: SphereOnSpring,
     methods: tuple[str, ...],
     n_steps: int,
+    time_step_s: float,
     n_samples: int,
     duration_s: float,
     rtol: float,
@@ -151,13 +174,13 @@ def simulation_cost(
     cost = CostEstimate()
     cost.add("overhead", REQUEST_OVERHEAD_S, "methods")
     if system.has_exact_solution:
-        cost.add(EXACT, PEAK_SEARCH_S + n_samples * EXACT_SAMPLE_NS * NS, "max_points")
+        cost.add(EXACT, exact_seconds(system, n_samples), "max_points")
     else:
         cost.add(REFERENCE, reference_seconds(system, duration_s, n_samples + REFERENCE_DENSE_SAMPLES, reference_method), "duration_s")
     for name in methods:
         method = solver.METHODS.get(name)
         if isinstance(method, solver.ButcherTableau):
-            cost.add(name, fixed_step_seconds(method, system, n_steps) + STABILITY_ANALYSIS_S, "time_step_s")
+            cost.add(name, fixed_step_seconds(method, system, n_steps, time_step_s, duration_s) + STABILITY_ANALYSIS_S, "time_step_s")
         elif isinstance(method, solver.AdaptiveMethod):
             cost.add(name, adaptive_seconds(method, system, duration_s, rtol, atol, n_samples), "rtol")
     arrays = 6 if energy_terms else 3

@@ -18,10 +18,11 @@ from app.model.sphere import SphereOnSpring
 from app.simulation.budget import WHOLE_STEPS_REL_TOL, AdaptiveBudget, WorkLimits, check_cost, check_output, check_stiffness, too_stiff_for
 from app.simulation.cost import CostEstimate, simulation_cost
 from app.simulation.errors import RefusedError
+from app.simulation.memory import integration_inputs, step_history_rate
 from app.simulation.methods import EXACT, REFERENCE, REFERENCE_ATOL_FRACTION, REFERENCE_RTOL
 from app.simulation.scales import AMPLITUDE_FLOOR_M, divergence_bound, linearized, stiffness_ratio
 from app.simulation.text import g
-from app.simulation.warnings import accuracy_warning, divergence_warning, physics_warnings, stability_warning
+from app.simulation.warnings import accuracy_warning, divergence_warning, memory_stability_warning, physics_warnings, stability_warning
 
 REFERENCE_SPEED_SAMPLES = 4001  # dense samples of the reference for the peak speed and the Re range
 POTENTIAL_FLOW_ADDED_MASS = "G. K. Batchelor, An Introduction to Fluid Dynamics (Cambridge, 1967), section 6.4: added mass rho_f V / 2"
@@ -75,7 +76,7 @@ def _adaptive(numerics: Numerics) -> list[solver.AdaptiveMethod]:
 def reference_method(system: SphereOnSpring, duration_s: float, limits: WorkLimits) -> solver.AdaptiveMethod:
     """DOP853, or Radau where the system is too stiff for an explicit method within the budget."""
     s, d = linearized(system, 0.0)
-    return solver.RADAU if too_stiff_for(solver.DOP853, system, duration_s, s, d, limits) else solver.DOP853
+    return solver.RADAU if too_stiff_for(solver.DOP853, system, duration_s, s, d, limits, REFERENCE_RTOL) else solver.DOP853
 
 
 def reference_solution(
@@ -233,11 +234,12 @@ def run_cost(system: SphereOnSpring, numerics: Numerics, limits: WorkLimits) -> 
     check_output(len(numerics.methods), schedule.n_samples, 1)
     s, d = linearized(system, 0.0)
     for method in _adaptive(numerics):
-        check_stiffness(method, system, numerics.duration_s, s, d, limits)
+        check_stiffness(method, system, numerics.duration_s, s, d, limits, numerics.rtol)
     cost = simulation_cost(
         system,
         numerics.methods,
         schedule.n_steps,
+        numerics.time_step_s,
         schedule.n_samples,
         numerics.duration_s,
         numerics.rtol,
@@ -274,10 +276,14 @@ def _run_fixed(
 ) -> tuple[dict[str, Any], list[str]]:
     blowup = divergence_bound(system)
     x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
-    trajectory = solver.integrate_fixed(method, system.dynamics, system.acceleration_parameters, x0, v0, schedule, blowup, cancel)
+    params, z0 = integration_inputs(system, step_history_rate(numerics.time_step_s), numerics.duration_s)
+    trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v0, schedule, blowup, cancel, z0)
     result = _result(system, trajectory, "fixed_step", truth, numerics.energy_terms)
     warnings = []
-    unstable, largest = stability_warning(method, system, numerics.time_step_s, *sd)
+    if z0 is None:
+        unstable, largest = stability_warning(method, system, numerics.time_step_s, *sd)
+    else:
+        unstable, largest = memory_stability_warning(method, system, numerics.time_step_s, numerics.duration_s)
     result["largest_stable_time_step_s"] = largest
     if unstable:
         warnings.append(unstable)

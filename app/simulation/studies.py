@@ -23,9 +23,11 @@ from app.simulation.cost import (
     REQUEST_OVERHEAD_S,
     CostEstimate,
     adaptive_seconds,
+    exact_seconds,
     fixed_step_seconds,
     reference_seconds,
 )
+from app.simulation.memory import integration_inputs, step_history_rate
 from app.simulation.methods import EXACT, REFERENCE
 from app.simulation.run import reference_method, reference_solution
 from app.simulation.scales import AMPLITUDE_FLOOR_M, divergence_bound, fastest_rate_per_s, linearized
@@ -86,8 +88,11 @@ def convergence_cost(
     for name in methods:
         method = solver.METHODS[name]
         if isinstance(method, solver.ButcherTableau):
-            n_steps = sum(solver.plan_steps(duration_s, h, 1, WHOLE_STEPS_REL_TOL).n_steps for h in steps)
-            cost.add(name, fixed_step_seconds(method, system, n_steps), steps_field)
+            seconds = sum(
+                fixed_step_seconds(method, system, solver.plan_steps(duration_s, h, 1, WHOLE_STEPS_REL_TOL).n_steps, h, duration_s)
+                for h in steps
+            )
+            cost.add(name, seconds, steps_field)
         else:
             seconds = sum(
                 adaptive_seconds(method, system, duration_s, tol, tol * ADAPTIVE_ATOL_PER_RTOL * amplitude, LADDER_SAMPLES + 1)
@@ -112,7 +117,7 @@ def convergence_plan(
     s, d = linearized(system, amplitude * system.natural_angular_frequency_rad_per_s)
     for name in methods:
         if isinstance(method := solver.METHODS[name], solver.AdaptiveMethod):
-            check_stiffness(method, system, duration_s, s, d, limits)
+            check_stiffness(method, system, duration_s, s, d, limits, min(tols))
     cost = convergence_cost(system, duration_s, methods, steps, tols, "time_steps_s" if time_steps else "duration_s", limits)
     check_cost(
         cost,
@@ -163,7 +168,6 @@ def convergence(
         return truth_x[np.searchsorted(all_times, t)]
 
     blowup = divergence_bound(system)
-    params = system.acceleration_parameters
     x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
     results: dict[str, Any] = {}
     for name in methods:
@@ -171,8 +175,9 @@ def convergence(
         rungs = []
         if isinstance(method, solver.ButcherTableau):
             for h, plan in zip(steps, plans, strict=True):
+                params, z0 = integration_inputs(system, step_history_rate(h), duration_s)
                 started = time.perf_counter()
-                trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v0, plan, blowup, cancel)
+                trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v0, plan, blowup, cancel, z0)
                 elapsed = time.perf_counter() - started
                 rungs.append(_rung(trajectory, truth(plan.sample_times), elapsed) | {"time_step_s": h, "rtol": None})
             order = fitted_order(steps, [r["max_abs_error_m"] for r in rungs], amplitude)
@@ -232,7 +237,10 @@ def compare_fluids_cost(
     if not template.has_exact_solution:
         systems = [dataclasses.replace(template, viscosity_pa_s=eta, fluid_density_kg_m3=rho) for _, eta, rho in fluids]
         _, needed, too_stiff = _batch_steps(systems, duration_s)
-        cost.add("rk4 batch", fixed_step_seconds(solver.RK4, template, int(needed[~too_stiff].sum())), "duration_s")
+        steps = int(needed[~too_stiff].sum())
+        cost.add("rk4 batch", fixed_step_seconds(solver.RK4, template, steps, duration_s / max(steps, 1), duration_s), "duration_s")
+    elif not template.drag_law.classical_closed_form:
+        cost.add(EXACT, len(fluids) * exact_seconds(template, 1), "fluids")
     check_cost(cost, limits, {"duration_s": "shorten duration_s", "fluids": "compare fewer fluids"})
     return cost
 
@@ -254,7 +262,11 @@ def compare_fluids(
     compare_fluids_cost(template, fluids, duration_s, limits)
     systems = [dataclasses.replace(template, viscosity_pa_s=eta, fluid_density_kg_m3=rho) for _, eta, rho in fluids]
     warnings: list[str] = []
-    if template.has_exact_solution:
+    if template.has_exact_solution and not template.drag_law.classical_closed_form:
+        ends = [s.exact(duration_s) for s in systems]
+        final_x, final_v = (np.array([float(end[i]) for end in ends]) for i in (0, 1))
+        peak = np.array([s.peak_speed_m_per_s(duration_s) for s in systems])
+    elif template.has_exact_solution:
         columns = _linear_columns(systems)
         peak = peak_speeds(duration_s, *columns)
         x_end, final_v = free_motion(np.full(len(systems), duration_s), *columns)

@@ -10,6 +10,7 @@ from app import solver
 from app.model.constants import DRAG_CRISIS_REYNOLDS
 from app.model.drag import DRAG_LAWS
 from app.model.sphere import Orientation, SphereOnSpring
+from app.simulation.memory import integration_inputs, step_history_rate
 from app.simulation.text import g, sci
 
 ADDED_MASS_NOTE_FRACTION = 0.05  # an added mass above 5 % of the sphere's changes w0 by more than 2 %
@@ -18,6 +19,7 @@ ACCURACY_TARGET_FRACTION = 1e-3  # the step a warning recommends aims at 0.1 %
 # A sphere on a lab spring rests within a few of its diameters of the spring's unloaded length; ten and more
 # means a spring metres long (or, for a floating sphere, one held compressed far beyond what it could bear).
 EQUILIBRIUM_WARNING_DIAMETERS = 10.0
+MEMORY_STABILITY_HALVINGS = 20  # a stable step a million times below the requested one is none worth naming
 
 
 def _drag_warnings(system: SphereOnSpring, described: dict[str, Any]) -> list[str]:
@@ -58,7 +60,7 @@ def physics_warnings(system: SphereOnSpring, described: dict[str, Any]) -> list[
         warnings.append(f"{law.name} already includes the added mass; added_mass=true adds nothing more.")
     if system.orientation is Orientation.VERTICAL:
         warnings += _equilibrium_warnings(system)
-    return warnings
+    return warnings + law.notes(system)
 
 
 def _equilibrium_warnings(system: SphereOnSpring) -> list[str]:
@@ -102,6 +104,28 @@ def stability_warning(
             largest,
         )
     return None, largest
+
+
+def memory_stability_warning(
+    tableau: solver.ButcherTableau, system: SphereOnSpring, h: float, duration_s: float
+) -> tuple[str | None, float | None]:
+    """:func:`stability_warning` for a system with history modes (resolved to ``1/h``, so each step has its own modes)."""
+
+    def stable(step: float) -> bool:
+        params, z0 = integration_inputs(system, step_history_rate(step), duration_s)
+        assert z0 is not None
+        return solver.is_stable_linear(tableau, step, solver.linear_jacobian(system.dynamics, params, z0.size))
+
+    if stable(h):
+        return None, h
+    for halvings in range(1, MEMORY_STABILITY_HALVINGS + 1):
+        if stable(smaller := h * 2.0**-halvings):
+            return (
+                f"{tableau.name} is unstable at time_step_s = {g(h)} s for this system and its history modes: its amplitude grows "
+                f"each step. A step of {g(smaller)} s is stable.",
+                smaller,
+            )
+    return f"{tableau.name} is unstable at every step tried for this system and its history modes; use rk4 or an implicit method.", None
 
 
 def accuracy_warning(name: str, order: int, max_error: float, amplitude: float, h: float) -> str | None:

@@ -38,6 +38,8 @@ def warm_kernels() -> float:
         truth = EXACT if system.has_exact_solution else REFERENCE
         methods = (*(name for name in method_names() if name not in (EXACT, REFERENCE)), truth)
         simulate(system, Numerics(WARMUP_DURATION_S, WARMUP_TIME_STEP_S, methods, 1e-6, 1e-9, WARMUP_POINTS))
+        if law.has_memory:  # no batch kernel carries auxiliary states
+            continue
         params = np.array([system.acceleration_parameters] * 2)
         solver.integrate_fixed_batch(
             solver.RK4, system.dynamics, params, np.full(2, 0.1), np.zeros(2), WARMUP_DURATION_S, np.full(2, WARMUP_TIME_STEP_S), 1e6

@@ -19,12 +19,12 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from app.integrators.compiled import Dynamics
-from app.model.closed_form import free_motion
+from app.model.closed_form import free_motion, peak_speeds
 
 if TYPE_CHECKING:
     from app.model.sphere import SphereOnSpring
@@ -45,6 +45,10 @@ class LawState:
     """Fluid inertia the law itself carries; None: the sphere's own rule (``added_mass``)."""
     quantities: Mapping[str, float | None] = field(default_factory=dict)
     """Law-specific derived quantities, each named with its unit."""
+    poles_per_s: tuple[complex, complex] | None = None
+    """The dominant pair of the motion's characteristic roots where the law's own differ from ``m_eff s^2 + c s + k``."""
+    model: Any = None
+    """The law's own solver of the exact motion for this system (built once per system), if it has one."""
 
 
 def number(value: float) -> str:
@@ -82,8 +86,8 @@ class DragLaw(ABC):
     """The compiled acceleration the integrators run."""
     cost_per_evaluation_ns: ClassVar[float]
     """Measured time of one compiled acceleration call inside a fixed-step loop [ns] (``python -m bench``)."""
-    auxiliary_states: ClassVar[int] = 0
-    """States beyond ``[x, v]`` the integrated system needs (a history force); 0 for a memoryless law."""
+    classical_closed_form: ClassVar[bool] = True
+    """Whether the exact motion is the damped oscillator's (vectorizable over systems); False for a law with its own."""
     too_fast: ClassVar[str] = "underestimates the drag here"
     """What goes wrong above the law's Reynolds range, in a sentence."""
     too_slow: ClassVar[str] = "misses the viscous drag below"
@@ -133,6 +137,20 @@ class DragLaw(ABC):
         """Speeds ``|v|`` at which the force is not smooth (its derivatives jump); an event-restarted reference stops there."""
         return ()
 
+    # --- systems with memory ------------------------------------------------------------------
+    @property
+    def has_memory(self) -> bool:
+        """Whether the integrated system carries auxiliary states (a history force) beside ``[x, v]``."""
+        return self.dynamics.has_memory
+
+    def memory_inputs(self, system: SphereOnSpring, fastest_rate_per_s: float, horizon_s: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: ARG002
+        """``(params, z0)`` of a law with memory, its history resolved up to ``fastest_rate_per_s`` over ``horizon_s``."""
+        raise TypeError(f"{self.name} has no auxiliary states")
+
+    def notes(self, system: SphereOnSpring) -> list[str]:  # noqa: ARG002
+        """Sentences the law adds to a run's warnings about its own model (none by default)."""
+        return []
+
     # --- the exact motion ------------------------------------------------------------------------
     @property
     def has_exact_solution(self) -> bool:
@@ -150,6 +168,13 @@ class DragLaw(ABC):
             system.natural_angular_frequency_rad_per_s,
         )
         return x + x_eq, v
+
+    def peak_speed_m_per_s(self, system: SphereOnSpring, duration_s: float) -> float:
+        """Largest ``|v(t)|`` of the exact motion over ``[0, duration_s]``: the damped oscillator's, found in closed form."""
+        x0 = system.initial_position_m - system.equilibrium_position_m
+        gamma, w0 = system.decay_rate_per_s, system.natural_angular_frequency_rad_per_s
+        v0 = system.initial_velocity_m_per_s
+        return float(peak_speeds(duration_s, np.array([x0]), np.array([v0]), np.array([gamma]), np.array([w0]))[0])
 
     # --- where it holds --------------------------------------------------------------------------------
     def applies(self, system: SphereOnSpring, max_reynolds: float) -> bool:  # noqa: ARG002

@@ -1,10 +1,18 @@
-"""Unsteady Stokes drag on a sphere oscillating at angular frequency w, at its self-consistent frequency.
+"""The linear Basset-Boussinesq-Oseen force on a sphere in a fluid at rest: Stokes drag, added mass and the history force.
 
-``F = 6 pi eta r (1 + r/delta) v + 3 pi r^2 sqrt(2 eta rho_f / w) (1 + 2r/(9 delta)) dv/dt`` with the
-viscous penetration depth ``delta = sqrt(2 eta / (rho_f w))`` (G. G. Stokes 1851; L. D. Landau and
-E. M. Lifshitz, *Fluid Mechanics*, 2nd ed., Pergamon 1987, section 24, problem 5). Linear: an effective
-damping ``6 pi eta r (1 + r/delta)`` and an added mass ``3 pi r^2 rho_f delta + rho_f V / 2``, evaluated
-at the frequency ``w = wd(w)`` at which the system oscillates (Brent's method).
+``F = 6 pi eta r v + (rho_f V / 2) dv/dt + 6 r^2 sqrt(pi eta rho_f) integral_{0-}^t (dv/ds) / sqrt(t - s) ds``
+(J. Boussinesq, C. R. Acad. Sci. Paris 100, 935 (1885); A. B. Basset, *A Treatise on Hydrodynamics*,
+vol. 2, Deighton Bell 1888, ch. 22; M. R. Maxey and J. J. Riley, Phys. Fluids 26, 883 (1983)). The
+integral starts at ``0-``: a sphere released with ``v0`` was set moving impulsively in still fluid,
+which adds Maxey and Riley's initial term ``6 r^2 sqrt(pi eta rho_f) v0 / sqrt(t)``.
+
+The exact motion comes from the Laplace transform (:mod:`app.model.basset`). The integrators carry
+the history as decaying modes (:mod:`app.model.history`): with ``beta = 6 r^2 sqrt(pi eta rho_f)``,
+the kernel ``w_0 + sum_j w_j e^(-a_j u)`` and its unresolved core as the inertia ``m_near``,
+
+    (M + m_near) x'' = -k x - (c + beta w_0) v - beta sum_j w_j g_j + (m - rho_f V) g,   g_j' = x'' - a_j g_j,
+
+with ``M = m + rho_f V / 2``, ``c = 6 pi eta r`` and ``g_j(0) = v0`` (the impulsive start).
 """
 
 from __future__ import annotations
@@ -13,92 +21,149 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.optimize import brentq
 
+from app.integrators.compiled import Dynamics
+from app.model.basset import BassetOscillator
 from app.model.constants import UNSTEADY_EFFECT_THRESHOLD
-from app.model.drag.base import DragLaw, LawState
-from app.model.drag.stokes import LINEAR_DYNAMICS, STOKES_REYNOLDS_LIMIT
+from app.model.drag.base import P_CONSTANT, P_STIFFNESS, DragLaw, LawState
+from app.model.drag.stokes import STOKES_REYNOLDS_LIMIT, stokes_coefficient_kg_per_s
+from app.model.history import HistoryModes
 
 if TYPE_CHECKING:
     from app.model.sphere import SphereOnSpring
 
-FREQUENCY_BRACKET = 1e-12  # lower end of the self-consistent frequency search, relative to sqrt(k/m)
+P_HISTORY_DAMPING = 2  # (c + beta w_0) / (M + m_near) [1/s]
+P_MODES = 3  # then beta w_j / (M + m_near) [s^(-3/2)] for each mode, then the modes' rates a_j [1/s]
+PEAK_SAMPLES = 4001  # samples of the exact speed searched for its peak (at least, and PEAK_SAMPLES_PER_PERIOD a period)
+PEAK_SAMPLES_PER_PERIOD = 64  # the speed's maximum between samples lies within (pi/64)^2/2 = 0.12 % of the sampled one
+MAX_PEAK_SAMPLES = 100_001  # a bound on that search (a fast spring over a long run)
+CREEPING_DAMPING_RATIO = 0.9  # above this the pole pair's period exceeds seven of its decay times: no visible oscillation
 
 
-def unsteady_stokes_terms(radius_m: float, viscosity_pa_s: float, density_kg_m3: float, omega_rad_per_s: float) -> tuple[float, float]:
-    """``(added mass [kg], damping [kg/s])`` of a sphere oscillating at ``omega`` (Landau & Lifshitz 24.5).
-
-    Added mass ``3 pi r^2 sqrt(2 eta rho / w) + 2/3 pi r^3 rho`` (``= 3 pi r^2 rho delta + rho V / 2``),
-    damping ``6 pi eta r + 6 pi r^2 sqrt(eta rho w / 2)`` (``= 6 pi eta r (1 + r / delta)``); written without
-    dividing by delta so an inviscid or a massless fluid needs no special case.
-    """
-    r, eta, rho, w = radius_m, viscosity_pa_s, density_kg_m3, omega_rad_per_s
-    added = 3.0 * math.pi * r * r * math.sqrt(2.0 * eta * rho / w) + 2.0 / 3.0 * math.pi * r**3 * rho
-    damping = 6.0 * math.pi * eta * r + 6.0 * math.pi * r * r * math.sqrt(eta * rho * w / 2.0)
-    return added, damping
+def history_acceleration(t, x, v, z, p):  # noqa: ANN001, ANN201, ARG001
+    """``x'' = -(k/M') x - ((c + beta w_0)/M') v - sum_j (beta w_j/M') g_j + (m - rho_f V) g / M'``, ``M' = M + m_near``."""
+    n = z.size
+    history = 0.0
+    for j in range(n):
+        history += p[P_MODES + j] * z[j]
+    return -p[P_STIFFNESS] * x - p[P_HISTORY_DAMPING] * v - history + p[P_CONSTANT]
 
 
-def oscillation_frequency_rad_per_s(system: SphereOnSpring) -> float:
-    """The ``w`` at which the damped motion oscillates, found self-consistently.
+def history_modes(t, x, v, a, z, p, dz):  # noqa: ANN001, ANN201, ARG001
+    """``g_j' = x'' - a_j g_j``: each mode follows the acceleration with its own memory ``1/a_j``."""
+    n = z.size
+    for j in range(n):
+        dz[j] = a - p[P_MODES + n + j] * z[j]
 
-    Solves ``w = wd(w)`` (the damped frequency of the system whose added mass and damping are
-    evaluated at ``w``); where no oscillating solution exists, ``w = sqrt(k / m_eff(w))``.
-    """
-    k, m = system.spring_constant_n_per_m, system.mass_kg
-    r, eta, rho = system.radius_m, system.viscosity_pa_s, system.fluid_density_kg_m3
-    bare = math.sqrt(k / m)
 
-    def damped(w: float) -> float:
-        added, damping = unsteady_stokes_terms(r, eta, rho, w)
-        m_eff = m + added
-        q = k / m_eff - (damping / (2.0 * m_eff)) ** 2
-        return math.sqrt(q) if q > 0.0 else 0.0
+BASSET_DYNAMICS = Dynamics("basset", history_acceleration, history_modes)
 
-    def natural(w: float) -> float:
-        return math.sqrt(k / (m + unsteady_stokes_terms(r, eta, rho, w)[0]))
 
-    low = FREQUENCY_BRACKET * bare
-    for target in (damped, natural):
-        if target(low) - low > 0.0:
-            return float(brentq(lambda w, f=target: f(w) - w, low, bare, xtol=1e-15 * bare, rtol=4 * np.finfo(float).eps))
-        if target(bare) - bare == 0.0:
-            return bare
-    return natural(bare)  # the terms do not depend on w (no viscosity or no density)
+def basset_coefficient_kg_per_sqrt_s(system: SphereOnSpring) -> float:
+    """``beta = 6 r^2 sqrt(pi eta rho_f)`` [kg/s^(1/2)], the history force's coefficient."""
+    return 6.0 * system.radius_m**2 * math.sqrt(math.pi * system.viscosity_pa_s * system.fluid_density_kg_m3)
+
+
+def oscillator(system: SphereOnSpring) -> BassetOscillator:
+    """The system's exact solver: ``M = m + rho_f V/2``, ``c = 6 pi eta r`` (wall-corrected), ``b = beta sqrt(pi)``, ``k``."""
+    return BassetOscillator(
+        inertia_kg=system.mass_kg + 0.5 * system.displaced_mass_kg,
+        damping_kg_per_s=stokes_coefficient_kg_per_s(system),
+        history_kg_per_sqrt_s=basset_coefficient_kg_per_sqrt_s(system) * math.sqrt(math.pi),
+        stiffness_n_per_m=system.spring_constant_n_per_m,
+    )
 
 
 class UnsteadyStokes(DragLaw):
-    """Stokes drag with the Basset correction and the added mass of an oscillating sphere."""
+    """Stokes drag, the potential-flow added mass and the Basset history force: linear, with memory."""
 
     name = "unsteady_stokes"
-    label = "Unsteady Stokes"
-    prose = "Unsteady Stokes drag (a linear theory)"
-    formula = "F = 6 pi eta r (1 + r/delta) v + 3 pi r^2 sqrt(2 eta rho_f / w) (1 + 2r/(9 delta)) dv/dt"
-    description = "A sphere oscillating at w (Stokes 1851): Stokes drag, the Basset correction and the added mass; Re below about 1."
-    reference = "L. D. Landau and E. M. Lifshitz, Fluid Mechanics, 2nd ed. (Pergamon, 1987), section 24, problem 5"
+    label = "Unsteady Stokes (Basset-Boussinesq-Oseen)"
+    prose = "Unsteady Stokes drag with the Basset history force (a linear theory)"
+    formula = "F = 6 pi eta r v + (rho_f V/2) dv/dt + 6 r^2 sqrt(pi eta rho_f) int_0^t (dv/ds) / sqrt(t - s) ds"
+    description = (
+        "Unsteady creeping flow (Boussinesq 1885, Basset 1888): Stokes drag, added mass rho_f V/2 and the history force; "
+        "the fluid starts at rest; Re below about 1."
+    )
+    reference = (
+        "A. B. Basset, A Treatise on Hydrodynamics, vol. 2 (Deighton Bell, 1888), ch. 22; J. Boussinesq, C. R. Acad. Sci. "
+        "Paris 100, 935 (1885); M. R. Maxey and J. J. Riley, Phys. Fluids 26, 883 (1983)"
+    )
     linear = True
+    classical_closed_form = False
     reynolds_range = (0.0, STOKES_REYNOLDS_LIMIT)
     priority = 0
-    dynamics = LINEAR_DYNAMICS
-    cost_per_evaluation_ns = 2.0  # measured in the compiled loops (python -m bench, cost section)
+    dynamics = BASSET_DYNAMICS
+    cost_per_evaluation_ns = 4.0  # the memoryless part; each mode adds MODE_COST_NS (python -m bench, cost section)
     advantage = "The fluid's inertia matters at this frequency (the sphere is large against the viscous penetration depth)"
 
     def state(self, system: SphereOnSpring) -> LawState:
-        w = oscillation_frequency_rad_per_s(system)
-        added, damping = unsteady_stokes_terms(system.radius_m, system.viscosity_pa_s, system.fluid_density_kg_m3, w)
+        """Without a history force (an inviscid or massless fluid) the classical oscillator, whose poles need no cut."""
+        exact = oscillator(system)
+        if exact.history_kg_per_sqrt_s <= 0.0:
+            return LawState(damping_kg_per_s=exact.damping_kg_per_s, added_mass_kg=0.5 * system.displaced_mass_kg)
+        pair = exact.dominant_pair
         rho = system.fluid_density_kg_m3
-        delta = None if rho <= 0.0 else math.sqrt(2.0 * system.viscosity_pa_s / (rho * w))
+        w = None if pair is None else abs(pair.imag)
+        delta = None if rho <= 0.0 or not w else math.sqrt(2.0 * system.viscosity_pa_s / (rho * w))
         return LawState(
-            damping_kg_per_s=damping,
-            added_mass_kg=added,
-            quantities={"oscillation_angular_frequency_rad_per_s": w, "penetration_depth_m": delta},
+            damping_kg_per_s=exact.damping_kg_per_s,
+            added_mass_kg=0.5 * system.displaced_mass_kg,
+            quantities={
+                "oscillation_angular_frequency_rad_per_s": w,
+                "penetration_depth_m": delta,
+                "basset_coefficient_kg_per_sqrt_s": basset_coefficient_kg_per_sqrt_s(system),
+            },
+            poles_per_s=None if pair is None else (pair, pair.conjugate()),
+            model=exact,
         )
 
     def drag_parameters(self, system: SphereOnSpring) -> tuple[float, ...]:
+        """The memoryless part ``c / M``; the history enters through :meth:`memory_inputs`."""
         return (system.effective_damping_kg_per_s / system.effective_mass_kg,)
 
     def force_n(self, system: SphereOnSpring, v: np.ndarray) -> np.ndarray:
-        """The damping part ``6 pi eta r (1 + r/delta) v``; the inertia part is in the effective mass."""
+        """The Stokes part ``6 pi eta r v``; the added mass is in the inertia and the history in the modes."""
         return system.effective_damping_kg_per_s * np.asarray(v, dtype=np.float64)
+
+    def memory_inputs(self, system: SphereOnSpring, fastest_rate_per_s: float, horizon_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """``([k/M', (m - rho_f V) g/M', (c + beta w_0)/M', beta w_j/M'..., a_j...], g(0) = v0)`` with ``M' = M + m_near``."""
+        modes = HistoryModes(fastest_rate_per_s, horizon_s)
+        beta = basset_coefficient_kg_per_sqrt_s(system)
+        inertia = system.effective_mass_kg + beta * modes.near_field_s
+        head = [0.0] * P_MODES
+        head[P_STIFFNESS] = system.spring_constant_n_per_m / inertia
+        head[P_CONSTANT] = system.net_weight_n / inertia
+        head[P_HISTORY_DAMPING] = (system.effective_damping_kg_per_s + beta * modes.constant_per_sqrt_s) / inertia
+        params = np.concatenate([head, beta * modes.weights / inertia, modes.rates_per_s])
+        return params, np.full(modes.rates_per_s.size, system.initial_velocity_m_per_s)
+
+    def exact(self, system: SphereOnSpring, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """Poles plus branch cut of the Laplace transform (:class:`~app.model.basset.BassetOscillator`), about equilibrium."""
+        model = system.drag_state.model
+        if model is None:
+            return super().exact(system, t)
+        x_eq = system.equilibrium_position_m
+        y, v = model.motion(t, system.initial_position_m - x_eq, system.initial_velocity_m_per_s)
+        return y + x_eq, v
+
+    def peak_speed_m_per_s(self, system: SphereOnSpring, duration_s: float) -> float:
+        """Largest ``|v|`` of the exact motion, searched on a grid of at least 64 samples a period of the pole pair."""
+        if system.drag_state.model is None:
+            return super().peak_speed_m_per_s(system, duration_s)
+        w = system.damped_angular_frequency_rad_per_s or system.natural_angular_frequency_rad_per_s
+        count = min(max(PEAK_SAMPLES, math.ceil(duration_s * w / (2.0 * math.pi) * PEAK_SAMPLES_PER_PERIOD)), MAX_PEAK_SAMPLES)
+        y0 = system.initial_position_m - system.equilibrium_position_m
+        return float(system.drag_state.model.peak_speed(duration_s, y0, system.initial_velocity_m_per_s, count))
+
+    def notes(self, system: SphereOnSpring) -> list[str]:
+        """Where the pole pair barely oscillates, what the motion does instead."""
+        if system.drag_state.model is None or system.damping_ratio <= CREEPING_DAMPING_RATIO:
+            return []
+        return [
+            f"With the history force the motion's pole pair has zeta = {system.damping_ratio:.3g}: it barely oscillates, and "
+            "x(t) creeps back; the history's t^(-3/2) tail outlasts the pair, so x(t) may cross equilibrium only late, if at all."
+        ]
 
     def applies(self, system: SphereOnSpring, max_reynolds: float) -> bool:
         """Within its Re range, where the fluid's inertia matters (r not small against the penetration depth)."""
