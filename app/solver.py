@@ -26,6 +26,7 @@ from app.integrators.fixed_step import (
     plan_steps,
 )
 from app.integrators.methods import BDF, DOP853, LSODA, METHODS, RADAU, RK45, AdaptiveMethod, Method
+from app.integrators.scipy_methods import integrate_restarted
 from app.integrators.stability import is_stable, is_stable_linear, largest_stable_step, linear_jacobian, linear_step_matrix, step_matrix
 from app.integrators.tableau import EULER, RK4, SEMI_IMPLICIT_EULER, ButcherTableau
 
@@ -54,6 +55,7 @@ __all__ = [
     "count_steps",
     "integrate_fixed",
     "integrate_fixed_batch",
+    "integrate_restarted",
     "is_stable",
     "is_stable_linear",
     "largest_stable_step",

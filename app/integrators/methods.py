@@ -15,7 +15,7 @@ import numpy as np
 from app.integrators.base import Trajectory
 from app.integrators.compiled import Dynamics
 from app.integrators.embedded import DORMAND_PRINCE_54, DORMAND_PRINCE_853, EmbeddedTableau, integrate_embedded
-from app.integrators.scipy_methods import integrate_scipy
+from app.integrators.scipy_methods import integrate_restarted, integrate_scipy
 from app.integrators.tableau import EULER, RK4, SEMI_IMPLICIT_EULER, ButcherTableau
 
 
@@ -65,12 +65,18 @@ class AdaptiveMethod:
         max_rhs_evaluations: int,
         cancel: np.ndarray | None = None,
         z0: np.ndarray | None = None,
+        kinks_m_per_s: tuple[float, ...] = (),
     ) -> Trajectory:
         """Integrate to ``t_end`` sampled on ``t_eval``; ``EvaluationLimitError`` past the allowance, ``RunCancelledError`` if told.
 
-        A system with memory (auxiliary states from ``z0``) runs through SciPy's own implementation of the method.
+        A system with memory (auxiliary states from ``z0``) runs through SciPy's own implementation of the method;
+        with ``kinks_m_per_s`` (velocities where the acceleration is not smooth) it restarts at each (SciPy's, too).
         """
         args = (dynamics, params, x0, v0, t_end, t_eval, rtol, atol, max_rhs_evaluations, cancel)
+        if kinks_m_per_s:
+            if dynamics.has_memory:
+                raise TypeError("restarts at kinks are for systems without memory")
+            return integrate_restarted(self.name, self.scipy_name, *args[:-1], kinks_m_per_s, cancel)
         if self.tableau is not None and not dynamics.has_memory:
             return integrate_embedded(self.name, self.tableau, *args)
         return integrate_scipy(self.name, self.scipy_name, *args, z0=z0)

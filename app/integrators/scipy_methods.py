@@ -6,6 +6,8 @@ memory, whose auxiliary states the compiled pairs do not carry.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -104,3 +106,111 @@ def integrate_scipy(
         steps=len(sol.t) - 1,
         rhs_evaluations=count,
     )
+
+
+def _crossing(kink: float, direction: float) -> Callable[[float, np.ndarray], float]:
+    """A terminal event of SciPy's: ``v - kink`` changes sign (only in ``direction`` if not 0)."""
+
+    def event(t: float, y: np.ndarray) -> float:  # noqa: ARG001
+        return float(y[1] - kink)
+
+    event.terminal = True  # type: ignore[attr-defined]
+    event.direction = direction  # type: ignore[attr-defined]
+    return event
+
+
+def _kink_events(kinks: list[float], v: float, a: float) -> tuple[list[Callable[[float, np.ndarray], float]], list[float]]:
+    """Events for every kink; one the state starts on is watched only for the crossing back (none if ``a = 0`` holds it)."""
+    events, watched = [], []
+    for kink in kinks:
+        direction = 0.0
+        if v == kink:
+            direction = -float(np.sign(a))
+            if direction == 0.0:
+                continue
+        events.append(_crossing(kink, direction))
+        watched.append(kink)
+    return events, watched
+
+
+MAX_RESTARTS = 100_000  # a bound on the segments of one restarted run (two per kink per period: far more than any allowed run)
+RESTART_MIN_GAP_S = 1e-13  # two restarts closer than this (relative to t_end) mean the kink holds the state: stop watching it
+
+
+def integrate_restarted(
+    name: str,
+    scipy_name: str,
+    dynamics: Dynamics,
+    params: np.ndarray,
+    x0: float,
+    v0: float,
+    t_end: float,
+    t_eval: np.ndarray,
+    rtol: float,
+    atol: float | np.ndarray,
+    max_rhs_evaluations: int,
+    kinks_m_per_s: tuple[float, ...],
+    cancel: np.ndarray | None = None,
+) -> Trajectory:
+    """:func:`integrate_scipy` restarted wherever ``v`` crosses one of ``kinks_m_per_s``, so no step straddles a kink.
+
+    Where the right-hand side is not smooth in ``v`` (``|v| v`` at 0, a switch of formula at a speed) an
+    error-controlled step across the kink carries an error its estimate does not see; stopping exactly there
+    (SciPy's event location) and starting afresh keeps every step inside a smooth piece (E. Hairer, S. P.
+    Norsett and G. Wanner, *Solving Ordinary Differential Equations I*, 2nd ed., Springer 1993, section II.6).
+    ``kinks_m_per_s`` are signed velocities; the samples on ``t_eval`` come from each segment's dense output.
+    """
+    acceleration = dynamics.compiled
+    p = np.ascontiguousarray(params, dtype=np.float64)
+    flag = cancel_flag() if cancel is None else cancel
+    count = 0
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        nonlocal count
+        count += 1
+        if count > max_rhs_evaluations:
+            raise EvaluationLimitError(name, max_rhs_evaluations)
+        if flag[0]:
+            raise RunCancelledError(name)
+        return np.array([y[1], acceleration(t, y[0], y[1], p)])
+
+    x = np.full(t_eval.size, np.nan)
+    v = np.full(t_eval.size, np.nan)
+    t0, y0 = 0.0, np.array([x0, v0], dtype=np.float64)
+    steps = 0
+    ignored: set[float] = set()
+    for _ in range(MAX_RESTARTS):
+        start_rate = float(acceleration(t0, y0[0], y0[1], p))
+        events, watched = _kink_events([k for k in kinks_m_per_s if k not in ignored], float(y0[1]), start_rate)
+        sol = solve_ivp(rhs, (t0, t_end), y0, method=scipy_name, rtol=rtol, atol=atol, dense_output=True, events=events or None)
+        steps += len(sol.t) - 1
+        if sol.status == -1:
+            return Trajectory(
+                name,
+                x,
+                v,
+                t_end,
+                None,
+                None,
+                steps,
+                count,
+                diverged_at_step=steps,
+                diverged_at_t=float(sol.t[-1]),
+                failure=str(sol.message),
+            )
+        t1 = float(sol.t[-1])
+        inside = (t_eval >= t0) & (t_eval <= t1)
+        if np.any(inside):
+            samples = sol.sol(t_eval[inside])
+            x[inside], v[inside] = samples[0], samples[1]
+        y1 = sol.y[:, -1].copy()
+        if sol.status == 0 or t1 >= t_end:
+            x[t_eval == t_end], v[t_eval == t_end] = y1[0], y1[1]
+            return Trajectory(name, x, v, t_end, float(y1[0]), float(y1[1]), steps, count)
+        hit = [kink for kink, times in zip(watched, sol.t_events or [], strict=True) if len(times)]
+        if t1 - t0 < RESTART_MIN_GAP_S * t_end:
+            ignored.update(hit)
+        for kink in hit:
+            y1[1] = kink  # the event's root, exactly
+        t0, y0 = t1, y1
+    raise EvaluationLimitError(name, max_rhs_evaluations)

@@ -13,7 +13,7 @@ import numpy as np
 
 from app import solver
 from app.model.sphere import SphereOnSpring
-from app.simulation.cost import CostEstimate, evaluation_seconds
+from app.simulation.cost import RESTARTED_EVALUATION_S, CostEstimate, evaluation_seconds
 from app.simulation.errors import RefusedError
 from app.simulation.memory import adaptive_history_rate, integration_inputs
 from app.simulation.scales import fastest_rate_per_s, stiffness_ratio
@@ -114,14 +114,20 @@ class AdaptiveBudget:
         atol: float | np.ndarray,
         label: str,
         field: str = "methods",
+        kinks_m_per_s: tuple[float, ...] = (),
     ) -> solver.Trajectory:
-        """Integrate ``system`` with ``method`` within what is left; a refusal names ``field`` (``label`` names the run)."""
+        """Integrate ``system`` with ``method`` within what is left; a refusal names ``field`` (``label`` names the run).
+
+        With ``kinks_m_per_s`` the run restarts wherever v crosses one (:func:`app.solver.integrate_restarted`).
+        """
         x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
-        per_evaluation = evaluation_seconds(method, system)
+        per_evaluation = RESTARTED_EVALUATION_S if kinks_m_per_s else evaluation_seconds(method, system)
         allowance = max(int(self.left / per_evaluation), 0)
         params, z0 = integration_inputs(system, adaptive_history_rate(method, system, rtol), duration_s)
         try:
-            trajectory = method.integrate(system.dynamics, params, x0, v0, duration_s, t, rtol, atol, allowance, self.cancel, z0)
+            trajectory = method.integrate(
+                system.dynamics, params, x0, v0, duration_s, t, rtol, atol, allowance, self.cancel, z0, kinks_m_per_s
+            )
         except solver.EvaluationLimitError as exc:
             raise RefusedError(
                 field,

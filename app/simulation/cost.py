@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 from app import solver
 from app.model.sphere import SphereOnSpring
 from app.simulation.memory import adaptive_history_rate, mode_count, step_history_rate
-from app.simulation.methods import EXACT, REFERENCE, REFERENCE_RTOL
+from app.simulation.methods import EXACT, REFERENCE, REFERENCE_RTOL, RESTARTED_REFERENCE_ATOL_FRACTION, RESTARTED_REFERENCE_RTOL
 from app.simulation.scales import AMPLITUDE_FLOOR_M, fastest_rate_per_s, linearized
 
 NS = 1e-9
@@ -45,6 +45,8 @@ REFERENCE_DENSE_SAMPLES = 4001  # the reference's own dense samples, for the pea
 MODE_STAGE_NS = 1.5  # one history mode in one stage of a fixed-step loop (measured 1.0-1.3 ns)
 MEMORY_EVALUATION_S = 12e-6  # one SciPy right-hand side of a system with history modes (measured 7-16 us, 25-33 modes)
 MEMORY_IMPLICIT_STEP_FACTOR = 4.0  # SciPy's stiff steps on [x, v, z] against [x, v] (measured 2.2x radau, bdf; 4x lsoda)
+RESTARTED_EVALUATION_S = 12e-6  # one evaluation of a reference restarted at kinks: SciPy's DOP853, Python-level (measured 11-12 us)
+RESTART_EVALUATIONS = 40  # a restart's own evaluations: the event's root, the new first step (measured 20-35)
 SAFETY = 1.5  # the estimate is an upper bound: about the largest run-to-run and problem-to-problem spread measured
 
 
@@ -146,9 +148,20 @@ def adaptive_seconds(
 
 
 def reference_seconds(system: SphereOnSpring, duration_s: float, samples: int, method: solver.AdaptiveMethod) -> float:
-    """CPU seconds of the reference solution with ``method`` (DOP853 at rtol 1e-12, or Radau where that is too stiff)."""
-    scale = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M) * REFERENCE_RTOL
-    return adaptive_seconds(method, system, duration_s, REFERENCE_RTOL, scale, samples)
+    """CPU seconds of the reference solution with ``method`` (DOP853 at rtol 1e-12, or Radau where that is too stiff).
+
+    A force with kinks: SciPy's method restarted at each, two crossings of each kink a period (or an e-fold of decay).
+    """
+    kinks = 2 * len(system.drag_law.nonsmooth_speeds_m_per_s(system))
+    if not kinks:
+        scale = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M) * REFERENCE_RTOL
+        return adaptive_seconds(method, system, duration_s, REFERENCE_RTOL, scale, samples)
+    scale = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M) * RESTARTED_REFERENCE_ATOL_FRACTION
+    steps = adaptive_steps(method, system, duration_s, RESTARTED_REFERENCE_RTOL, scale)
+    active, rest = _cycles(system, duration_s, scale)
+    restarts = kinks * (active + rest + 1.0)
+    evaluations = steps * max(method.evaluations_per_step, 1) + restarts * RESTART_EVALUATIONS
+    return SAFETY * evaluations * RESTARTED_EVALUATION_S * (MEMORY_IMPLICIT_STEP_FACTOR if method.implicit else 1.0)
 
 
 def exact_seconds(system: SphereOnSpring, n_samples: int) -> float:

@@ -1,7 +1,8 @@
 """Every method a run may name: the integrators of the registry and the two truths they are measured against.
 
 ``exact`` is the drag law's closed form; ``reference`` is DOP853 at ``rtol = 1e-12`` (Radau where the
-system is too stiff for an explicit method), the truth where there is no closed form.
+system is too stiff for an explicit method), the truth where there is no closed form; for a force with
+kinks in v it is restarted at every kink, at ``rtol = 5e-14``.
 """
 
 from __future__ import annotations
@@ -16,6 +17,11 @@ REFERENCE = "reference"
 TRUTHS = (EXACT, REFERENCE)
 REFERENCE_RTOL = 1e-12  # the reference is 10^6 times tighter than the default tolerance
 REFERENCE_ATOL_FRACTION = 1e-12  # absolute tolerance relative to the amplitude (and w0 times it for v)
+# A force with kinks in v gets a reference restarted at each kink (no step straddles one), which converges
+# further: at rtol 5e-14 and atol 1e-15 of the amplitude it follows a kinked law's piecewise closed form to
+# 5e-14 of the amplitude (tests/test_reference.py); tighter, DOP853's own rounding governs.
+RESTARTED_REFERENCE_RTOL = 5e-14
+RESTARTED_REFERENCE_ATOL_FRACTION = 1e-15
 
 MethodKind = Literal["fixed_step", "adaptive", "closed_form", "reference"]
 METHOD_KINDS: dict[MethodKind, str] = {

@@ -19,7 +19,14 @@ from app.simulation.budget import WHOLE_STEPS_REL_TOL, AdaptiveBudget, WorkLimit
 from app.simulation.cost import CostEstimate, simulation_cost
 from app.simulation.errors import RefusedError
 from app.simulation.memory import integration_inputs, step_history_rate
-from app.simulation.methods import EXACT, REFERENCE, REFERENCE_ATOL_FRACTION, REFERENCE_RTOL
+from app.simulation.methods import (
+    EXACT,
+    REFERENCE,
+    REFERENCE_ATOL_FRACTION,
+    REFERENCE_RTOL,
+    RESTARTED_REFERENCE_ATOL_FRACTION,
+    RESTARTED_REFERENCE_RTOL,
+)
 from app.simulation.scales import AMPLITUDE_FLOOR_M, divergence_bound, linearized, stiffness_ratio
 from app.simulation.text import g
 from app.simulation.warnings import accuracy_warning, divergence_warning, memory_stability_warning, physics_warnings, stability_warning
@@ -28,7 +35,7 @@ REFERENCE_SPEED_SAMPLES = 4001  # dense samples of the reference for the peak sp
 POTENTIAL_FLOW_ADDED_MASS = "G. K. Batchelor, An Introduction to Fluid Dynamics (Cambridge, 1967), section 6.4: added mass rho_f V / 2"
 REFERENCE_SOURCE = (
     "E. Hairer, S. P. Norsett and G. Wanner, Solving Ordinary Differential Equations I, 2nd ed. (Springer, 1993): "
-    f"DOP853 at rtol {REFERENCE_RTOL:g}"
+    f"DOP853 at rtol {REFERENCE_RTOL:g}; for a force with kinks, restarted at each by event location, at rtol {RESTARTED_REFERENCE_RTOL:g}"
 )
 
 
@@ -79,15 +86,33 @@ def reference_method(system: SphereOnSpring, duration_s: float, limits: WorkLimi
     return solver.RADAU if too_stiff_for(solver.DOP853, system, duration_s, s, d, limits, REFERENCE_RTOL) else solver.DOP853
 
 
-def reference_solution(
-    system: SphereOnSpring, duration_s: float, t: np.ndarray, budget: AdaptiveBudget
-) -> tuple[solver.Trajectory, np.ndarray]:
-    """DOP853 at rtol 1e-12 (Radau if the system is too stiff for it); its samples on ``t`` and its dense speeds."""
+def kinks_m_per_s(system: SphereOnSpring) -> tuple[float, ...]:
+    """The signed velocities at which the system's force is not smooth (``+-`` each of the law's speeds), ascending."""
+    return tuple(sorted({sign * speed for speed in system.drag_law.nonsmooth_speeds_m_per_s(system) for sign in (1.0, -1.0)}))
+
+
+def reference_tolerances(system: SphereOnSpring, looser: float = 1.0) -> tuple[float, np.ndarray]:
+    """``(rtol, atol)`` of the reference (restarted at kinks: tighter), both times ``looser``."""
+    restarted = bool(kinks_m_per_s(system))
+    rtol = RESTARTED_REFERENCE_RTOL if restarted else REFERENCE_RTOL
+    fraction = RESTARTED_REFERENCE_ATOL_FRACTION if restarted else REFERENCE_ATOL_FRACTION
     scale = max(system.amplitude_scale_m, abs(system.equilibrium_position_m), AMPLITUDE_FLOOR_M)
-    atol = np.array([scale, scale * system.natural_angular_frequency_rad_per_s]) * REFERENCE_ATOL_FRACTION
+    return rtol * looser, np.array([scale, scale * system.natural_angular_frequency_rad_per_s]) * fraction * looser
+
+
+def reference_solution(
+    system: SphereOnSpring, duration_s: float, t: np.ndarray, budget: AdaptiveBudget, looser: float = 1.0
+) -> tuple[solver.Trajectory, np.ndarray]:
+    """DOP853 at rtol 1e-12 (Radau if the system is too stiff for it; restarted at kinks of the force, at rtol 1e-13).
+
+    Returns its samples on ``t`` and its dense speeds; ``looser`` multiplies both tolerances (for an estimate of its error).
+    """
+    rtol, atol = reference_tolerances(system, looser)
     dense = np.union1d(t, np.linspace(0.0, duration_s, REFERENCE_SPEED_SAMPLES))
     method = reference_method(system, duration_s, budget.limits)
-    trajectory = budget.run(method, system, duration_s, dense, REFERENCE_RTOL, atol, REFERENCE, field="duration_s")
+    trajectory = budget.run(
+        method, system, duration_s, dense, rtol, atol, REFERENCE, field="duration_s", kinks_m_per_s=kinks_m_per_s(system)
+    )
     on_grid = np.searchsorted(dense, t)
     speeds = np.abs(trajectory.v)
     trajectory.x, trajectory.v = trajectory.x[on_grid], trajectory.v[on_grid]

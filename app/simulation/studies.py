@@ -38,7 +38,9 @@ COARSEST_STEPS_PER_PERIOD = 10  # the default ladder starts coarse enough to lea
 DEFAULT_TOLERANCES = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)  # the range the speed tests cover
 ASYMPTOTIC_ERROR_FRACTION = 0.1  # rungs with errors above 10 % of the amplitude are not in the asymptotic range
 ROUNDOFF_ERROR_FRACTION = 1e-11  # rungs below this fraction of the amplitude are at the rounding floor
-FIT_RUNGS = 4  # the order is fitted to the finest rungs in range, where the error is asymptotic
+REFERENCE_FLOOR_FACTOR = 10.0  # rungs within 10x of the reference's own error measure the reference, not the method
+REFERENCE_CHECK_LOOSER = 10.0  # the reference's error is bounded by its difference from a run 10x looser
+FIT_RUNGS = 8  # the order is fitted to the finest rungs in range: eight average out where a kink of the force falls in a step
 ADAPTIVE_ATOL_PER_RTOL = 1e-3  # atol = rtol x 1e-3 x amplitude: the relative test governs
 BATCH_STEPS_PER_PERIOD = 400  # rk4 at 400 steps a period is accurate to ~1e-9 of the amplitude
 BATCH_STABILITY_FRACTION = 0.5  # half rk4's real stability limit of 2.785
@@ -55,12 +57,16 @@ def default_time_steps(system: SphereOnSpring, duration_s: float) -> list[float]
     return [duration_s / (coarsest * 2**k) for k in range(LADDER_RUNGS)]
 
 
-def fitted_order(steps: list[float], errors: list[float | None], amplitude: float) -> float | None:
-    """Slope of log(error) against log(step) over the finest rungs in the asymptotic range; None if fewer than 3."""
+def fitted_order(steps: list[float], errors: list[float | None], amplitude: float, floor_m: float = 0.0) -> float | None:
+    """Slope of log(error) against log(step) over the finest rungs in the asymptotic range; None if fewer than 3.
+
+    Rungs whose error is within :data:`REFERENCE_FLOOR_FACTOR` of ``floor_m`` (the truth's own error) are left out.
+    """
+    lowest = max(ROUNDOFF_ERROR_FRACTION * amplitude, REFERENCE_FLOOR_FACTOR * floor_m)
     points = [
         (math.log(h), math.log(e))
         for h, e in zip(steps, errors, strict=True)
-        if e is not None and ROUNDOFF_ERROR_FRACTION * amplitude < e < ASYMPTOTIC_ERROR_FRACTION * amplitude
+        if e is not None and lowest < e < ASYMPTOTIC_ERROR_FRACTION * amplitude
     ]
     if len(points) < 3:
         return None
@@ -81,10 +87,10 @@ def convergence_cost(
     amplitude = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M)
     cost = CostEstimate()
     cost.add("overhead", REQUEST_OVERHEAD_S, "methods")
-    if not system.has_exact_solution:
+    if not system.has_exact_solution:  # the reference, and the looser one that bounds its error
         truth = reference_method(system, duration_s, limits)
         samples = REFERENCE_DENSE_SAMPLES + LADDER_SAMPLES * len(steps)
-        cost.add(REFERENCE, reference_seconds(system, duration_s, samples, truth), "duration_s")
+        cost.add(REFERENCE, 2.0 * reference_seconds(system, duration_s, samples, truth), "duration_s")
     for name in methods:
         method = solver.METHODS[name]
         if isinstance(method, solver.ButcherTableau):
@@ -156,13 +162,16 @@ def convergence(
     plans = [solver.plan_steps(duration_s, h, LADDER_SAMPLES, WHOLE_STEPS_REL_TOL) for h in steps]
     adaptive_times = np.linspace(0.0, duration_s, LADDER_SAMPLES + 1)
     all_times = np.unique(np.concatenate([adaptive_times, *(plan.sample_times for plan in plans)]))
+    floor: float | None = None
     if system.has_exact_solution:
         label = EXACT
         truth_x = system.exact(all_times)[0]
     else:
         label = REFERENCE
         reference, _ = reference_solution(system, duration_s, all_times, budget)
+        looser, _ = reference_solution(system, duration_s, all_times, budget, REFERENCE_CHECK_LOOSER)
         truth_x = reference.x
+        floor = float(np.max(np.abs(reference.x - looser.x)))
 
     def truth(t: np.ndarray) -> np.ndarray:
         return truth_x[np.searchsorted(all_times, t)]
@@ -180,7 +189,7 @@ def convergence(
                 trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v0, plan, blowup, cancel, z0)
                 elapsed = time.perf_counter() - started
                 rungs.append(_rung(trajectory, truth(plan.sample_times), elapsed) | {"time_step_s": h, "rtol": None})
-            order = fitted_order(steps, [r["max_abs_error_m"] for r in rungs], amplitude)
+            order = fitted_order(steps, [r["max_abs_error_m"] for r in rungs], amplitude, floor or 0.0)
             results[name] = {"kind": "fixed_step", "order": method.order, "fitted_order": order, "rungs": rungs}
         else:
             sample_times = adaptive_times
@@ -191,7 +200,7 @@ def convergence(
                 elapsed = time.perf_counter() - started
                 rungs.append(_rung(trajectory, exact_samples, elapsed) | {"time_step_s": None, "rtol": tol})
             results[name] = {"kind": "adaptive", "order": method.order, "fitted_order": None, "rungs": rungs}
-    return {"error_reference": label, "amplitude_m": amplitude, "results": results}
+    return {"error_reference": label, "reference_error_m": floor, "amplitude_m": amplitude, "results": results}
 
 
 def _rung(trajectory: solver.Trajectory, truth_x: np.ndarray, elapsed_s: float) -> dict[str, Any]:

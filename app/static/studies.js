@@ -199,7 +199,7 @@ function accuracyStudy(page, colors, catalogue) {
       `${describeSetup(data.parameters, data.parameters.fluid?.name, catalogue)}. ` +
       (exact
         ? "Errors are measured against the exact (closed-form) solution"
-        : `Errors are measured against the reference solution (rtol ${formatPower(studies.reference_rtol)}), as this drag law has no closed form`) +
+        : `Errors are measured against the reference solution (rtol ${formatPower(studies.reference_rtol)}; where the force has kinks, restarted at each, at 5e-14), as this drag law has no closed form; its own error is below ${formatNumber(data.reference_error_m, 2)} m, and rungs within ten times that are left out of the fitted orders`) +
       `: the largest |x − x_true| over ${formatCount(studies.ladder_samples)} equally spaced times; amplitude scale ${formatNumber(data.amplitude_m, 3)} m.`;
     $("accuracy").dataset.errorReference = data.error_reference;
 

@@ -429,7 +429,10 @@ class ConvergenceResult(BaseModel):
 
     kind: Literal["fixed_step", "adaptive"]
     order: int
-    fitted_order: float | None = Field(description="Slope of log(error) against log(step) over the rungs in the asymptotic range.")
+    fitted_order: float | None = Field(
+        description="Slope of log(error) against log(step) over the eight finest rungs in the asymptotic range "
+        "(errors below 10 % of the amplitude and above ten times the reference's own error)."
+    )
     rungs: list[Rung]
 
 
@@ -438,6 +441,9 @@ class ConvergenceResponse(BaseModel):
 
     parameters: dict[str, Any]
     error_reference: TruthName
+    reference_error_m: float | None = Field(
+        description="The reference's own error, bounded by its largest difference from a run ten times looser; null for a closed form."
+    )
     amplitude_m: float
     results: dict[str, ConvergenceResult]
 
