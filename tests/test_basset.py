@@ -190,3 +190,22 @@ def test_compare_fluids_uses_each_fluids_exact_motion() -> None:
         alone = bbo((eta, rho))
         assert row["final_position_m"] == pytest.approx(float(alone.exact(10.0)[0]), rel=1e-12)
         assert row["damping_ratio"] == pytest.approx(alone.damping_ratio, rel=1e-12)
+
+
+def test_the_default_accuracy_study_fits_the_budget_by_trimming_the_stiff_rungs() -> None:
+    from app.simulation.budget import WorkLimits
+    from app.simulation.studies import DEFAULT_TOLERANCES, convergence, convergence_plan
+
+    system = bbo(FLUIDS["glycerin"])
+    methods = ["euler", "semi_implicit_euler", "rk4", "rk45", "dop853"]
+    assert convergence_plan(system, 10.0, methods, None, None, WorkLimits()).seconds <= WorkLimits().cpu_seconds
+    out = convergence(system, 10.0, methods, None, None)
+    for name in ("rk45", "dop853"):
+        ladder = [rung["rtol"] for rung in out["results"][name]["rungs"]]
+        assert 3 <= len(ladder) < len(DEFAULT_TOLERANCES)
+        assert ladder == list(DEFAULT_TOLERANCES[: len(ladder)])  # the loosest rungs are kept
+    # the kernel's core is resolved to one step: every fixed-step method converges at about first order
+    for name in ("euler", "semi_implicit_euler", "rk4"):
+        assert 0.9 <= out["results"][name]["fitted_order"] <= 2.0
+    with pytest.raises(RefusedError):  # a ladder given explicitly is run as given, or refused
+        convergence(system, 10.0, ["rk45"], None, [1e-10])

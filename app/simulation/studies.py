@@ -17,7 +17,7 @@ import numpy as np
 from app import solver
 from app.model.closed_form import free_motion, peak_speeds
 from app.model.sphere import SphereOnSpring
-from app.simulation.budget import WHOLE_STEPS_REL_TOL, AdaptiveBudget, WorkLimits, check_cost, check_stiffness
+from app.simulation.budget import WHOLE_STEPS_REL_TOL, AdaptiveBudget, WorkLimits, check_cost, check_stiffness, too_stiff_for
 from app.simulation.cost import (
     REFERENCE_DENSE_SAMPLES,
     REQUEST_OVERHEAD_S,
@@ -40,6 +40,7 @@ ASYMPTOTIC_ERROR_FRACTION = 0.1  # rungs with errors above 10 % of the amplitude
 ROUNDOFF_ERROR_FRACTION = 1e-11  # rungs below this fraction of the amplitude are at the rounding floor
 REFERENCE_FLOOR_FACTOR = 10.0  # rungs within 10x of the reference's own error measure the reference, not the method
 REFERENCE_CHECK_LOOSER = 10.0  # the reference's error is bounded by its difference from a run 10x looser
+MIN_DEFAULT_RUNGS = 3  # a default tolerance ladder trimmed to fit the budget keeps at least three rungs (a slope)
 FIT_RUNGS = 8  # the order is fitted to the finest rungs in range: eight average out where a kink of the force falls in a step
 ADAPTIVE_ATOL_PER_RTOL = 1e-3  # atol = rtol x 1e-3 x amplitude: the relative test governs
 BATCH_STEPS_PER_PERIOD = 400  # rk4 at 400 steps a period is accurate to ~1e-9 of the amplitude
@@ -79,7 +80,7 @@ def convergence_cost(
     duration_s: float,
     methods: list[str],
     steps: list[float],
-    tolerances: list[float],
+    tolerances: dict[str, list[float]],
     steps_field: str,
     limits: WorkLimits,
 ) -> CostEstimate:
@@ -102,10 +103,60 @@ def convergence_cost(
         else:
             seconds = sum(
                 adaptive_seconds(method, system, duration_s, tol, tol * ADAPTIVE_ATOL_PER_RTOL * amplitude, LADDER_SAMPLES + 1)
-                for tol in tolerances
+                for tol in tolerances[name]
             )
             cost.add(name, seconds, "tolerances")
     return cost
+
+
+def ladders(
+    system: SphereOnSpring, duration_s: float, methods: list[str], tolerances: list[float] | None, limits: WorkLimits
+) -> dict[str, list[float]]:
+    """Each adaptive method's tolerances: those given, or the default ladder less the rungs too stiff for the method.
+
+    A history force's fastest mode grows as rtol shrinks (:mod:`app.simulation.memory`), so an explicit pair may
+    afford only the looser rungs; with no rung left the method keeps the whole ladder and is refused for it.
+    """
+    amplitude = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M)
+    s, d = linearized(system, amplitude * system.natural_angular_frequency_rad_per_s)
+    out = {}
+    for name in methods:
+        method = solver.METHODS[name]
+        if not isinstance(method, solver.AdaptiveMethod):
+            continue
+        if tolerances:
+            out[name] = list(tolerances)
+            continue
+        affordable = [tol for tol in DEFAULT_TOLERANCES if not too_stiff_for(method, system, duration_s, s, d, limits, tol)]
+        out[name] = affordable or list(DEFAULT_TOLERANCES)
+    return out
+
+
+def _plan(
+    system: SphereOnSpring,
+    duration_s: float,
+    methods: list[str],
+    time_steps: list[float] | None,
+    tolerances: list[float] | None,
+    limits: WorkLimits,
+) -> tuple[list[float], dict[str, list[float]], CostEstimate]:
+    """The study's steps, each adaptive method's tolerances and the estimated cost.
+
+    Default ladders lose their tightest rungs, the dearest method's first, while the study is over
+    ``limits`` and a method keeps more than :data:`MIN_DEFAULT_RUNGS`; given ladders are kept as given.
+    """
+    steps = time_steps or default_time_steps(system, duration_s)
+    tols = ladders(system, duration_s, methods, tolerances, limits)
+    field = "time_steps_s" if time_steps else "duration_s"
+    cost = convergence_cost(system, duration_s, methods, steps, tols, field, limits)
+    while tolerances is None and cost.seconds > limits.cpu_seconds:
+        trimmable = [name for name, ladder in tols.items() if len(ladder) > MIN_DEFAULT_RUNGS]
+        if not trimmable:
+            break
+        dearest = max(trimmable, key=lambda name: cost.parts[name])
+        tols[dearest] = tols[dearest][:-1]
+        cost = convergence_cost(system, duration_s, methods, steps, tols, field, limits)
+    return steps, tols, cost
 
 
 def convergence_plan(
@@ -117,14 +168,11 @@ def convergence_plan(
     limits: WorkLimits,
 ) -> CostEstimate:
     """The study's estimated cost; refuses it (before any work) if that is over ``limits``."""
-    steps = time_steps or default_time_steps(system, duration_s)
-    tols = tolerances or list(DEFAULT_TOLERANCES)
+    _, tols, cost = _plan(system, duration_s, methods, time_steps, tolerances, limits)
     amplitude = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M)
     s, d = linearized(system, amplitude * system.natural_angular_frequency_rad_per_s)
-    for name in methods:
-        if isinstance(method := solver.METHODS[name], solver.AdaptiveMethod):
-            check_stiffness(method, system, duration_s, s, d, limits, min(tols))
-    cost = convergence_cost(system, duration_s, methods, steps, tols, "time_steps_s" if time_steps else "duration_s", limits)
+    for name, ladder in tols.items():
+        check_stiffness(solver.METHODS[name], system, duration_s, s, d, limits, min(ladder))  # type: ignore[arg-type]
     check_cost(
         cost,
         limits,
@@ -155,8 +203,7 @@ def convergence(
     """
     limits = limits or WorkLimits()
     convergence_plan(system, duration_s, methods, time_steps, tolerances, limits)
-    steps = time_steps or default_time_steps(system, duration_s)
-    tols = tolerances or list(DEFAULT_TOLERANCES)
+    steps, tols, _ = _plan(system, duration_s, methods, time_steps, tolerances, limits)
     amplitude = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M)
     budget = AdaptiveBudget(limits, cancel=cancel)
     plans = [solver.plan_steps(duration_s, h, LADDER_SAMPLES, WHOLE_STEPS_REL_TOL) for h in steps]
@@ -194,7 +241,7 @@ def convergence(
         else:
             sample_times = adaptive_times
             exact_samples = truth(sample_times)
-            for tol in tols:
+            for tol in tols[name]:
                 started = time.perf_counter()
                 trajectory = budget.run(method, system, duration_s, sample_times, tol, tol * ADAPTIVE_ATOL_PER_RTOL * amplitude, name)
                 elapsed = time.perf_counter() - started
