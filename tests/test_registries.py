@@ -160,11 +160,15 @@ def test_a_viscous_correction_multiplies_the_viscous_drag_of_every_law() -> None
     """The hook wall and container corrections use: a factor on the Stokes part, nothing else."""
     import dataclasses
 
+    from app.model.containers import CONTAINERS, Placement
+
     base = SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, 0.1)
+    wall = Placement(CONTAINERS["wall"], 0.0844287)  # h = 1.69 r: K = 1.50
+    assert wall.correction(0.05) == pytest.approx(1.5, rel=2e-3)
     for name in ("stokes", "schiller_naumann", "quadratic"):
         free = dataclasses.replace(base, drag_law=DRAG_LAWS[name])
-        walled = dataclasses.replace(free, viscous_correction=1.5)
+        walled = dataclasses.replace(free, container=wall)
         v = np.array([1e-6, 0.01])  # creeping flow: Stokes' part dominates where there is one
         ratio = walled.drag_force_n(v) / free.drag_force_n(v)
-        expected = 1.0 if name == "quadratic" else 1.5
+        expected = 1.0 if name == "quadratic" else wall.correction(0.05)
         assert ratio == pytest.approx([expected, expected], rel=1e-3), name

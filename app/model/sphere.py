@@ -29,6 +29,7 @@ import numpy as np
 
 from app.integrators.compiled import Dynamics
 from app.model.constants import STANDARD_GRAVITY_M_PER_S2
+from app.model.containers import UNBOUNDED, Placement
 from app.model.drag import DEFAULT_DRAG_LAW, DRAG_LAWS, P_CONSTANT, P_STIFFNESS, DragLaw, LawState, valid_drag_law
 from app.model.drag.stokes import stokes_coefficient_kg_per_s
 from app.model.errors import NoClosedFormError
@@ -71,8 +72,13 @@ class SphereOnSpring:
     added_mass: bool = False
     orientation: Orientation = Orientation.HORIZONTAL
     gravity_m_per_s2: float = STANDARD_GRAVITY_M_PER_S2
-    viscous_correction: float = 1.0
-    """A factor on the viscous (Stokes) part of every law: a wall or a container raises the drag (1: unbounded fluid)."""
+    container: Placement = UNBOUNDED
+    """A wall or a tank near the sphere (:mod:`app.model.containers`); it raises the viscous (Stokes) part of the drag."""
+
+    @property
+    def viscous_correction(self) -> float:
+        """``K``, the factor on the viscous (Stokes) part of every law from the container (1: unbounded fluid)."""
+        return self.container.correction(self.radius_m)
 
     # --- the sphere and the fluid it displaces -----------------------------------
     @property

@@ -147,6 +147,9 @@ def provenance(system: SphereOnSpring, truth_label: str) -> list[dict[str, str]]
         models.append(
             {"role": "added_mass", "name": "potential_flow", "label": "Potential-flow added mass", "reference": POTENTIAL_FLOW_ADDED_MASS}
         )
+    container = system.container.container
+    if container.reference:
+        models.append({"role": "container", "name": container.name, "label": container.label, "reference": container.reference})
     if truth_label == EXACT:
         models.append({"role": "truth", "name": EXACT, "label": "Closed form", "reference": law.reference})
     else:
@@ -175,6 +178,9 @@ def describe_system(system: SphereOnSpring, truth: Truth) -> dict[str, Any]:
         "displaced_mass_kg": system.displaced_mass_kg,
         "oscillation_angular_frequency_rad_per_s": quantities.get("oscillation_angular_frequency_rad_per_s"),
         "penetration_depth_m": quantities.get("penetration_depth_m"),
+        "basset_coefficient_kg_per_sqrt_s": quantities.get("basset_coefficient_kg_per_sqrt_s"),
+        "viscous_correction": system.viscous_correction,
+        "container_gap_m": gap if math.isfinite(gap := system.container.gap_m(system.radius_m)) else None,
         "natural_angular_frequency_rad_per_s": w0,
         "natural_frequency_hz": w0 / (2.0 * math.pi),
         "decay_rate_per_s": system.decay_rate_per_s,

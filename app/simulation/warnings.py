@@ -19,6 +19,7 @@ ACCURACY_TARGET_FRACTION = 1e-3  # the step a warning recommends aims at 0.1 %
 # A sphere on a lab spring rests within a few of its diameters of the spring's unloaded length; ten and more
 # means a spring metres long (or, for a floating sphere, one held compressed far beyond what it could bear).
 EQUILIBRIUM_WARNING_DIAMETERS = 10.0
+CONTAINER_REYNOLDS_LIMIT = 1.0  # the wall and tank corrections are creeping-flow (Stokes) results
 MEMORY_STABILITY_HALVINGS = 20  # a stable step a million times below the requested one is none worth naming
 
 
@@ -60,7 +61,26 @@ def physics_warnings(system: SphereOnSpring, described: dict[str, Any]) -> list[
         warnings.append(f"{law.name} already includes the added mass; added_mass=true adds nothing more.")
     if system.orientation is Orientation.VERTICAL:
         warnings += _equilibrium_warnings(system)
-    return warnings + law.notes(system)
+    return warnings + _container_warnings(system, described) + law.notes(system)
+
+
+def _container_warnings(system: SphereOnSpring, described: dict[str, Any]) -> list[str]:
+    """Where the wall's or tank's factor on the drag is unreliable: near contact, or outside creeping flow."""
+    placement = system.container
+    if placement.size_m is None:
+        return []
+    warnings = []
+    label = placement.container.label.lower()
+    why = placement.out_of_range(system.radius_m)
+    if why:
+        warnings.append(f"The {label}'s factor on the drag ({system.viscous_correction:.3g}) is unreliable here: {why}.")
+    reynolds = described["max_reynolds_number"]
+    if reynolds is not None and reynolds > CONTAINER_REYNOLDS_LIMIT:
+        warnings.append(
+            f"Re reaches {sci(reynolds)}: the {label}'s factor on the drag ({system.viscous_correction:.3g}) is a creeping-flow "
+            f"result (Re below about {CONTAINER_REYNOLDS_LIMIT:g}); at this Re the wall's effect is weaker and not modelled."
+        )
+    return warnings
 
 
 def _equilibrium_warnings(system: SphereOnSpring) -> list[str]:

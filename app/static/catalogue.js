@@ -26,6 +26,7 @@ export function indexCatalogue(data) {
   const kinds = byName(data.method_kinds);
   const regimes = byName(data.regimes);
   const orientations = byName(data.orientations);
+  const containers = byName(data.containers ?? []);
   const presets = byName(data.presets);
   const truths = data.truths ?? data.methods.filter((m) => m.truth).map((m) => m.name);
   const lawFields = [];
@@ -58,6 +59,7 @@ export function indexCatalogue(data) {
     methodColour: (name) => methods.get(name)?.colour ?? FALLBACK_COLOUR,
     kindLabel: (kind) => kinds.get(kind)?.label ?? kind,
     orientationLabel: (name) => orientations.get(name)?.label ?? name,
+    containerLabel: (name) => containers.get(name)?.label ?? name,
     regimeLabel: (name) => regimes.get(name)?.label ?? name,
     regimeColour: (name) => regimes.get(name)?.colour ?? FALLBACK_COLOUR,
     /** A regime's place in the catalogue's order (undamped to overdamped); unknown ones last. */

@@ -202,6 +202,7 @@ export class ParamsForm {
     this.fluidSelect.addEventListener("change", () => this.onFluidChange());
     this.input("drag")?.addEventListener("change", () => this.onDragChange());
     this.input("orientation")?.addEventListener("change", () => this.updateVisibility());
+    this.input("container")?.addEventListener("change", () => this.updateVisibility());
     this.input("gravity_m_per_s2")?.addEventListener("input", () => this.showGravityPreset());
     for (const button of this.gravityButtons) button.addEventListener("click", () => this.useGravityPreset(button));
   }

@@ -154,6 +154,8 @@ export function renderSystem(s, p, catalogue) {
     add("equilibrium", "Equilibrium position", q(s.equilibrium_position_m, "m"), `net weight ${q(s.net_weight_n, "N")}, x downward`);
   if (has(s.penetration_depth_m))
     add("delta", "Penetration depth δ", q(s.penetration_depth_m, "m"), `at ω = ${q(s.oscillation_angular_frequency_rad_per_s, "rad/s")}`);
+  if (has(s.container_gap_m))
+    add("container", "Wall factor on Stokes drag", formatNumber(s.viscous_correction, 4), `gap ${q(s.container_gap_m, "m")} to the ${catalogue.containerLabel(p.container).toLowerCase()}`);
   add("stiff", "Stiffness ratio", formatNumber(s.stiffness_ratio, 4));
 }
 

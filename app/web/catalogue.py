@@ -16,6 +16,7 @@ from pydantic import BaseModel, Field
 
 from app import __version__
 from app.model.constants import GRAVITY_PRESETS_M_PER_S2
+from app.model.containers import CONTAINERS
 from app.model.drag import DRAG_LAWS
 from app.model.fluids import Fluid
 from app.model.regimes import Regime
@@ -54,6 +55,7 @@ class CatalogueBody(BaseModel):
     truths: list[str]
     regimes: list[dict[str, str]]
     orientations: list[dict[str, str]]
+    containers: list[dict[str, str | None]]
     gravity_presets: list[dict[str, Any]]
     fields: dict[str, dict[str, Any]] = Field(description="Every request field: label, symbol, unit, type, default, bounds, choices.")
     requests: dict[str, list[str]] = Field(description="The fields each endpoint takes, by endpoint.")
@@ -129,6 +131,10 @@ def catalogue(fluids: dict[str, Fluid]) -> dict[str, Any]:
         "truths": list(TRUTHS),
         "regimes": [{"name": r.value, "label": r.label, "description": r.description, "colour": REGIME_COLOURS[r]} for r in Regime],
         "orientations": [{"name": o.value, "label": o.label} for o in Orientation],
+        "containers": [
+            {"name": c.name, "label": c.label, "size_field": c.size_field, "size": c.size_description, "reference": c.reference}
+            for c in CONTAINERS.values()
+        ],
         "gravity_presets": [{"name": key, "label": label, "gravity_m_per_s2": g} for key, (label, g) in GRAVITY_PRESETS_M_PER_S2.items()],
         "fields": _field_specs(),
         "requests": {

@@ -12,6 +12,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
 from pydantic.json_schema import JsonDict
 
+from app.model.containers import CONTAINERS, UNBOUNDED, Placement
 from app.model.drag import DEFAULT_DRAG_LAW, DRAG_LAWS
 from app.model.fluids import Fluid
 from app.model.regimes import Regime
@@ -28,6 +29,7 @@ DragLawName = Annotated[str, NAME, RegistryChoice(lambda: DRAG_LAWS, "drag law",
 MethodName = Annotated[str, NAME, RegistryChoice(method_names, "method", f"{CATALOGUE_PATH} (methods)")]
 IntegratorName = Annotated[str, NAME, RegistryChoice(integrator_names, "integrator", f"{CATALOGUE_PATH} (fixed_step or adaptive methods)")]
 TruthName = Literal["exact", "reference"]
+ContainerName = Annotated[str, NAME, RegistryChoice(lambda: CONTAINERS, "container", f"{CATALOGUE_PATH} (containers)")]
 
 SIMULATION_EXAMPLE: dict[str, Any] = {
     "mass_kg": 0.5,
@@ -151,6 +153,61 @@ class SphereFields(StrictModel):
         unit="m/s²",
         description="Gravity for the vertical orientation [m/s^2] (`GET /catalogue` lists presets for the planets).",
     )
+    container: ContainerName = Field(
+        "none",
+        title="Container",
+        description="A boundary that raises the Stokes drag: `none`, `wall` (a plane wall, motion parallel to it; give "
+        "wall_distance_m) or `cylinder` (a tank, the sphere moving along its axis; give container_radius_m).",
+    )
+    wall_distance_m: float | None = quantity(
+        None,
+        gt=0.0,
+        validate_default=True,
+        le=bounds.CONTAINER_SIZE_MAX_M,
+        label="Wall distance",
+        symbol="h",
+        unit="m",
+        description="container=wall: distance from the sphere's centre to the wall, h > r [m].",
+    )
+    container_radius_m: float | None = quantity(
+        None,
+        gt=0.0,
+        validate_default=True,
+        le=bounds.CONTAINER_SIZE_MAX_M,
+        label="Tank radius",
+        symbol="R",
+        unit="m",
+        description="container=cylinder: the tank's inner radius, R > r [m].",
+    )
+
+    @field_validator("wall_distance_m", "container_radius_m")
+    @classmethod
+    def _container_size(cls, value: float | None, info: ValidationInfo) -> float | None:
+        """A size for the chosen container only, and larger than the sphere's radius."""
+        chosen = CONTAINERS.get(info.data.get("container", "none"))
+        wanted = chosen is not None and chosen.size_field == info.field_name
+        if value is None and wanted:
+            raise ValueError(
+                f"container={chosen.name} needs {info.field_name}, the {chosen.size_description}; "  # type: ignore[union-attr]
+                f"allowed: radius_m < {info.field_name} <= {bounds.CONTAINER_SIZE_MAX_M:g}"
+            )
+        if value is not None and not wanted:
+            owner = next(c.name for c in CONTAINERS.values() if c.size_field == info.field_name)
+            raise ValueError(f"{info.field_name} is the size of container={owner}; it is not used here")
+        radius = info.data.get("radius_m")
+        if value is not None and radius is not None and value <= radius:
+            raise ValueError(
+                f"must exceed radius_m = {radius:g} m (the sphere would be inside the boundary); "
+                f"allowed: {radius:g} < {info.field_name} <= {bounds.CONTAINER_SIZE_MAX_M:g}"
+            )
+        return value
+
+    def placement(self) -> Placement:
+        """The container and its size."""
+        container = CONTAINERS[self.container]
+        if container.size_field is None:
+            return UNBOUNDED
+        return Placement(container, getattr(self, container.size_field))
 
     def system(self, viscosity_pa_s: float, density_kg_m3: float) -> SphereOnSpring:
         """The physical system of these fields in a fluid of the given properties."""
@@ -167,6 +224,7 @@ class SphereFields(StrictModel):
             added_mass=self.added_mass,
             orientation=self.orientation,
             gravity_m_per_s2=self.gravity_m_per_s2,
+            container=self.placement(),
         )
 
 
@@ -532,12 +590,25 @@ class SystemOut(BaseModel):
     effective_mass_kg: float
     added_mass_kg: float
     displaced_mass_kg: float
-    oscillation_angular_frequency_rad_per_s: float | None = Field(description="Unsteady Stokes: the self-consistent frequency w.")
-    penetration_depth_m: float | None = Field(description="Unsteady Stokes: delta = sqrt(2 eta / (rho_f w)).")
+    oscillation_angular_frequency_rad_per_s: float | None = Field(
+        description="Unsteady Stokes: w = Im s of the dominant pole pair of the Basset-Boussinesq-Oseen motion."
+    )
+    penetration_depth_m: float | None = Field(description="Unsteady Stokes: delta = sqrt(2 eta / (rho_f w)) at that w.")
+    viscous_correction: float = Field(
+        1.0, description="Factor K on the Stokes part of the drag from the wall or tank (1 in an unbounded fluid)."
+    )
+    container_gap_m: float | None = Field(
+        None, description="Narrowest gap between the sphere and the wall or tank [m]; null when unbounded."
+    )
+    basset_coefficient_kg_per_sqrt_s: float | None = Field(
+        None, description="Unsteady Stokes: beta = 6 r^2 sqrt(pi eta rho_f) of the history force beta int (dv/ds) / sqrt(t - s) ds."
+    )
     natural_angular_frequency_rad_per_s: float
     natural_frequency_hz: float
-    decay_rate_per_s: float = Field(description="gamma = c / (2 m_eff) [1/s]; not the damping ratio.")
-    damping_ratio: float = Field(description="zeta = c / (2 sqrt(k m_eff)); 1 is critical.")
+    decay_rate_per_s: float = Field(
+        description="gamma = c / (2 m_eff) [1/s] (unsteady Stokes: -Re s of the pole pair); not the damping ratio."
+    )
+    damping_ratio: float = Field(description="zeta = c / (2 sqrt(k m_eff)) (unsteady Stokes: -Re s / |s| of the pole pair); 1 is critical.")
     regime: Regime
     damped_angular_frequency_rad_per_s: float | None
     damped_frequency_hz: float | None = Field(description="wd / (2 pi) [Hz]; null when there is no oscillation.")
