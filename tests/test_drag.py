@@ -184,3 +184,26 @@ def test_energy_never_increases_and_drag_work_accounts_for_the_loss(law: DragLaw
     assert np.all(np.diff(energy) <= 1e-12 * energy[0])
     work = trapezoid(s.drag_force_n(run.v) * run.v, plan.sample_times)
     assert energy[0] - energy[-1] == pytest.approx(work, rel=1e-6, abs=1e-12 * energy[0])
+
+
+# --- the spring's own mass (Rayleigh) ------------------------------------------------------------
+def test_a_third_of_the_springs_mass_moves_and_half_its_weight_hangs() -> None:
+    from app.model.sphere import spring_fundamental_ratio
+
+    light = SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, 0.1, orientation=Orientation.VERTICAL)
+    heavy = SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, 0.1, orientation=Orientation.VERTICAL, spring_mass_kg=0.3)
+    assert heavy.effective_mass_kg == pytest.approx(light.effective_mass_kg + 0.1, rel=1e-12)
+    assert heavy.equilibrium_position_m == pytest.approx(light.equilibrium_position_m + 0.15 * 9.80665 / 10.0, rel=1e-12)
+    # the exact fundamental of a spring as heavy as its load: beta tan beta = 1, beta = 0.860333589 (French, ch. 6)
+    assert spring_fundamental_ratio(1.0, 1.0) == pytest.approx(0.860333589 * math.sqrt(4.0 / 3.0), rel=1e-9)
+    assert spring_fundamental_ratio(1.0, 1e-6) == pytest.approx(1.0, abs=1e-9)
+    out = simulate(heavy, Numerics(10.0, 0.01, ("rk4", "exact"), 1e-6, 1e-9, 1001, energy_terms=True))
+    assert out["system"]["effective_mass_kg"] == pytest.approx(0.6, rel=1e-12)
+    assert any(m["name"] == "rayleigh" for m in out["system"]["models"])
+    # energy bookkeeping with the spring's share of kinetic energy: the loss is the drag's work
+    run = out["results"]["rk4"]
+    work = trapezoid(heavy.drag_force_n(np.array(run["v_m_per_s"])) * np.array(run["v_m_per_s"]), out["t_s"])
+    assert run["energy_j"][0] - run["energy_j"][-1] == pytest.approx(work, rel=1e-3)
+    warned = simulate(SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, 0.1, spring_mass_kg=2.0), Numerics(5.0, 0.01, ("exact",), 1e-6, 1e-9, 11))
+    assert any("Rayleigh's third" in w for w in warned["warnings"])
+    assert not any("Rayleigh's third" in w for w in out["warnings"])

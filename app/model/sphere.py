@@ -9,7 +9,7 @@ Variables and parameters (SI):
 
 Equation of motion:
     m_eff x'' = -k x - F_drag(v) + (m - rho_f V) g      (the last term only when vertical)
-with ``m_eff = m`` or, with added mass, ``m + rho_f V / 2`` (potential flow: G. K. Batchelor,
+with ``m_eff = m`` or, with added mass, ``m + rho_f V / 2``, plus a third of the spring's mass ``m_s`` (potential flow: G. K. Batchelor,
 *An Introduction to Fluid Dynamics*, Cambridge 1967, section 6.4); a law may carry its own added
 mass. ``F_drag`` is the chosen law of :data:`app.model.drag.DRAG_LAWS`; the particle Reynolds
 number is ``Re = rho_f |v| 2r / eta``.
@@ -26,6 +26,7 @@ from enum import StrEnum
 from functools import cached_property
 
 import numpy as np
+from scipy.optimize import brentq
 
 from app.integrators.compiled import Dynamics
 from app.model.constants import STANDARD_GRAVITY_M_PER_S2
@@ -52,6 +53,28 @@ class Orientation(StrEnum):
         return "Horizontal: gravity across the motion" if self is Orientation.HORIZONTAL else "Vertical: gravity and buoyancy, x downward"
 
 
+RAYLEIGH_REFERENCE = "Lord Rayleigh, The Theory of Sound, vol. 1 (Macmillan, 1877), section 156: a third of the spring's mass"
+
+
+def spring_inertia_kg(spring_mass_kg: float) -> float:
+    """The spring's share of the inertia, ``m_s / 3``: its kinetic energy when each coil moves in proportion to its
+    distance from the fixed end (Lord Rayleigh, *The Theory of Sound*, vol. 1, 1877, section 156)."""
+    return spring_mass_kg / 3.0
+
+
+def spring_fundamental_ratio(mass_kg: float, spring_mass_kg: float) -> float:
+    """Exact fundamental angular frequency of a uniform spring carrying ``mass_kg``, over Rayleigh's ``sqrt(k / (m + m_s/3))``.
+
+    The wave equation along the spring gives ``w = beta sqrt(k / m_s)`` with ``beta tan beta = m_s / m``
+    (A. P. French, *Vibrations and Waves*, Norton 1971, ch. 6); 1 when the spring is massless.
+    """
+    if spring_mass_kg <= 0.0:
+        return 1.0
+    mu = spring_mass_kg / mass_kg
+    beta = brentq(lambda b: b * math.tan(b) - mu, 1e-12, 0.5 * math.pi - 1e-15)
+    return beta * math.sqrt((1.0 + mu / 3.0) / mu)
+
+
 def _default_law() -> DragLaw:
     return DRAG_LAWS[DEFAULT_DRAG_LAW]
 
@@ -73,6 +96,8 @@ class SphereOnSpring:
     orientation: Orientation = Orientation.HORIZONTAL
     gravity_m_per_s2: float = STANDARD_GRAVITY_M_PER_S2
     container: Placement = UNBOUNDED
+    spring_mass_kg: float = 0.0
+    """The spring's own mass: a third of it moves with the sphere, half of its weight hangs on it (Rayleigh)."""
     """A wall or a tank near the sphere (:mod:`app.model.containers`); it raises the viscous (Stokes) part of the drag."""
 
     @property
@@ -117,8 +142,8 @@ class SphereOnSpring:
 
     @property
     def effective_mass_kg(self) -> float:
-        """Inertia of the motion, ``m_eff = m + added mass``."""
-        return self.mass_kg + self.added_mass_kg
+        """Inertia of the motion, ``m_eff = m + added mass + m_s / 3`` (the spring's share: Rayleigh, see :func:`spring_inertia_kg`)."""
+        return self.mass_kg + self.added_mass_kg + spring_inertia_kg(self.spring_mass_kg)
 
     @property
     def linear_damping_kg_per_s(self) -> float | None:
@@ -167,10 +192,13 @@ class SphereOnSpring:
     # --- gravity and buoyancy ------------------------------------------------------------
     @property
     def net_weight_n(self) -> float:
-        """Weight minus buoyancy ``(m - rho_f V) g`` along the motion (0 when horizontal) [N]."""
+        """Weight minus buoyancy ``(m + m_s/2 - rho_f V) g`` along the motion (0 when horizontal) [N].
+
+        A uniform spring's own weight stretches it as half its mass hung at its end would.
+        """
         if self.orientation is Orientation.HORIZONTAL:
             return 0.0
-        return (self.mass_kg - self.displaced_mass_kg) * self.gravity_m_per_s2
+        return (self.mass_kg + 0.5 * self.spring_mass_kg - self.displaced_mass_kg) * self.gravity_m_per_s2
 
     @property
     def equilibrium_position_m(self) -> float:
@@ -269,8 +297,8 @@ class SphereOnSpring:
         ``m_eff`` includes the potential-flow added mass when ``added_mass`` is set (it depends on the
         fluid's density, not its viscosity).
         """
-        m_eff = self.mass_kg + (0.5 * self.displaced_mass_kg if self.added_mass else 0.0)
-        return 2.0 * math.sqrt(self.spring_constant_n_per_m * m_eff) / (6.0 * math.pi * self.radius_m)
+        m_eff = self.mass_kg + (0.5 * self.displaced_mass_kg if self.added_mass else 0.0) + spring_inertia_kg(self.spring_mass_kg)
+        return 2.0 * math.sqrt(self.spring_constant_n_per_m * m_eff) / (6.0 * math.pi * self.radius_m * self.viscous_correction)
 
     # --- energy and flow -------------------------------------------------------------------
     def kinetic_energy_j(self, v: np.ndarray | float) -> np.ndarray:

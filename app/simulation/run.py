@@ -14,7 +14,7 @@ import numpy as np
 
 from app import solver
 from app.model.errors import NoClosedFormError
-from app.model.sphere import SphereOnSpring
+from app.model.sphere import RAYLEIGH_REFERENCE, SphereOnSpring
 from app.simulation.budget import WHOLE_STEPS_REL_TOL, AdaptiveBudget, WorkLimits, check_cost, check_output, check_stiffness, too_stiff_for
 from app.simulation.cost import CostEstimate, simulation_cost
 from app.simulation.errors import RefusedError
@@ -147,6 +147,8 @@ def provenance(system: SphereOnSpring, truth_label: str) -> list[dict[str, str]]
         models.append(
             {"role": "added_mass", "name": "potential_flow", "label": "Potential-flow added mass", "reference": POTENTIAL_FLOW_ADDED_MASS}
         )
+    if system.spring_mass_kg > 0.0:
+        models.append({"role": "spring_mass", "name": "rayleigh", "label": "Rayleigh's spring mass", "reference": RAYLEIGH_REFERENCE})
     container = system.container.container
     if container.reference:
         models.append({"role": "container", "name": container.name, "label": container.label, "reference": container.reference})

@@ -9,7 +9,7 @@ import numpy as np
 from app import solver
 from app.model.constants import DRAG_CRISIS_REYNOLDS
 from app.model.drag import DRAG_LAWS
-from app.model.sphere import Orientation, SphereOnSpring
+from app.model.sphere import Orientation, SphereOnSpring, spring_fundamental_ratio
 from app.simulation.memory import integration_inputs, step_history_rate
 from app.simulation.text import g, sci
 
@@ -19,6 +19,7 @@ ACCURACY_TARGET_FRACTION = 1e-3  # the step a warning recommends aims at 0.1 %
 # A sphere on a lab spring rests within a few of its diameters of the spring's unloaded length; ten and more
 # means a spring metres long (or, for a floating sphere, one held compressed far beyond what it could bear).
 EQUILIBRIUM_WARNING_DIAMETERS = 10.0
+SPRING_MASS_FREQUENCY_TOLERANCE = 0.01  # Rayleigh's w0 within 1 % of the exact fundamental: up to m_s = 1.33 m
 CONTAINER_REYNOLDS_LIMIT = 1.0  # the wall and tank corrections are creeping-flow (Stokes) results
 MEMORY_STABILITY_HALVINGS = 20  # a stable step a million times below the requested one is none worth naming
 
@@ -61,7 +62,19 @@ def physics_warnings(system: SphereOnSpring, described: dict[str, Any]) -> list[
         warnings.append(f"{law.name} already includes the added mass; added_mass=true adds nothing more.")
     if system.orientation is Orientation.VERTICAL:
         warnings += _equilibrium_warnings(system)
-    return warnings + _container_warnings(system, described) + law.notes(system)
+    return warnings + _container_warnings(system, described) + _spring_mass_warnings(system) + law.notes(system)
+
+
+def _spring_mass_warnings(system: SphereOnSpring) -> list[str]:
+    """Where Rayleigh's third of the spring's mass misses the exact fundamental frequency by more than 1 %."""
+    ratio = spring_fundamental_ratio(system.mass_kg, system.spring_mass_kg)
+    if abs(ratio - 1.0) <= SPRING_MASS_FREQUENCY_TOLERANCE:
+        return []
+    return [
+        f"The spring is {system.spring_mass_kg / system.mass_kg:.3g} times as heavy as the sphere: Rayleigh's third of its mass "
+        f"puts w0 {100 * abs(1.0 - 1.0 / ratio):.2g} % off the spring's exact fundamental frequency, and its own waves "
+        "(higher modes) are not modelled."
+    ]
 
 
 def _container_warnings(system: SphereOnSpring, described: dict[str, Any]) -> list[str]:

@@ -119,6 +119,15 @@ class SphereFields(StrictModel):
         unit="m/s",
         description="Velocity at t = 0, v0 [m/s]; 0 means pulled, held and released.",
     )
+    spring_mass_kg: float = quantity(
+        0.0,
+        ge=0.0,
+        le=bounds.MASS_MAX_KG,
+        label="Spring mass",
+        symbol="m_s",
+        unit="kg",
+        description="The spring's own mass m_s [kg]: a third of it adds to the inertia, half its weight to the load (Rayleigh).",
+    )
     drag: DragLawName = Field(
         DEFAULT_DRAG_LAW,
         title="Drag law",
@@ -225,6 +234,7 @@ class SphereFields(StrictModel):
             orientation=self.orientation,
             gravity_m_per_s2=self.gravity_m_per_s2,
             container=self.placement(),
+            spring_mass_kg=self.spring_mass_kg,
         )
 
 

@@ -65,9 +65,9 @@ def basset_coefficient_kg_per_sqrt_s(system: SphereOnSpring) -> float:
 
 
 def oscillator(system: SphereOnSpring) -> BassetOscillator:
-    """The system's exact solver: ``M = m + rho_f V/2``, ``c = 6 pi eta r`` (wall-corrected), ``b = beta sqrt(pi)``, ``k``."""
+    """The system's exact solver: ``M = m + rho_f V/2 + m_s/3``, ``c = 6 pi eta r`` (wall-corrected), ``b = beta sqrt(pi)``, ``k``."""
     return BassetOscillator(
-        inertia_kg=system.mass_kg + 0.5 * system.displaced_mass_kg,
+        inertia_kg=system.mass_kg + 0.5 * system.displaced_mass_kg + system.spring_mass_kg / 3.0,  # Rayleigh's share
         damping_kg_per_s=stokes_coefficient_kg_per_s(system),
         history_kg_per_sqrt_s=basset_coefficient_kg_per_sqrt_s(system) * math.sqrt(math.pi),
         stiffness_n_per_m=system.spring_constant_n_per_m,
