@@ -204,6 +204,8 @@ def test_a_third_of_the_springs_mass_moves_and_half_its_weight_hangs() -> None:
     run = out["results"]["rk4"]
     work = trapezoid(heavy.drag_force_n(np.array(run["v_m_per_s"])) * np.array(run["v_m_per_s"]), out["t_s"])
     assert run["energy_j"][0] - run["energy_j"][-1] == pytest.approx(work, rel=1e-3)
-    warned = simulate(SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, 0.1, spring_mass_kg=2.0), Numerics(5.0, 0.01, ("exact",), 1e-6, 1e-9, 11))
+    warned = simulate(
+        SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, 0.1, spring_mass_kg=2.0), Numerics(5.0, 0.01, ("exact",), 1e-6, 1e-9, 11)
+    )
     assert any("Rayleigh's third" in w for w in warned["warnings"])
     assert not any("Rayleigh's third" in w for w in out["warnings"])

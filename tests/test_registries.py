@@ -134,7 +134,7 @@ def test_registering_a_name_twice_is_refused() -> None:
 def test_every_law_and_method_is_in_the_catalogue_and_the_schema(client) -> None:
     catalogue = client.get("/catalogue").json()
     openapi = client.get("/openapi.json").json()
-    assert [law["name"] for law in catalogue["drag_laws"]] == list(DRAG_LAWS) == _query_enum(openapi, "drag")
+    assert [law["name"] for law in catalogue["drag_laws"]] == [*DRAG_LAWS, "auto"] == _query_enum(openapi, "drag")
     assert [m["name"] for m in catalogue["methods"]] == list(method_names()) == _query_enum(openapi, "methods")
     for law in catalogue["drag_laws"]:
         assert all(law[key] for key in ("reference", "formula", "label"))

@@ -180,13 +180,18 @@ class SphereOnSpring:
 
     @property
     def unsteady_ratio(self) -> float:
-        """``r / delta`` at the system's own frequency: how much the fluid's inertia matters (0 without inertia)."""
+        """``r / delta`` at the spring's own frequency: how much the fluid's inertia matters (0 without inertia).
+
+        ``delta = sqrt(2 eta / (rho_f w))`` at ``w = sqrt(k / (m + rho_f V/2 + m_s/3))``, the undamped frequency with
+        the potential-flow added mass: one frequency whatever the drag law, so laws agree on where each holds.
+        """
         rho = self.fluid_density_kg_m3
         if rho <= 0.0:
             return 0.0
         if self.viscosity_pa_s <= 0.0:
             return math.inf
-        w = self.damped_angular_frequency_rad_per_s or self.natural_angular_frequency_rad_per_s
+        inertia = self.mass_kg + 0.5 * self.displaced_mass_kg + spring_inertia_kg(self.spring_mass_kg)
+        w = math.sqrt(self.spring_constant_n_per_m / inertia)
         return self.radius_m / math.sqrt(2.0 * self.viscosity_pa_s / (rho * w))
 
     # --- gravity and buoyancy ------------------------------------------------------------

@@ -22,6 +22,7 @@ from app.model.fluids import Fluid
 from app.model.regimes import Regime
 from app.model.sphere import Orientation
 from app.simulation import studies
+from app.simulation.auto import AUTO_DRAG_LAW
 from app.simulation.methods import METHOD_KINDS, REFERENCE_RTOL, TRUTHS, method_catalog
 from app.web import bounds
 from app.web.schemas import (
@@ -118,6 +119,20 @@ def _drag_laws() -> list[dict[str, Any]]:
             "fields": list(law.extra_inputs),
         }
         for law in DRAG_LAWS.values()
+    ] + [
+        {
+            "name": AUTO_DRAG_LAW,
+            "label": "Automatic (the law Re says holds)",
+            "formula": "the valid law for the peak Re of its own motion",
+            "description": "Starts from Stokes drag, checks the Reynolds number its motion reaches, and runs again under the law "
+            "valid there until the law and its Re agree; reported in system.drag_law.",
+            "reference": "the Reynolds ranges of the laws above",
+            "linear": False,
+            "exact": False,
+            "truth": "reference",
+            "reynolds_range": [0.0, None],
+            "fields": sorted({name for law in DRAG_LAWS.values() for name in law.extra_inputs}),
+        }
     ]
 
 

@@ -7,6 +7,7 @@ cancel flag.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -17,9 +18,12 @@ from fastapi.requests import Request
 from fastapi.responses import Response
 
 from app.model.fluids import Fluid
-from app.simulation.budget import WorkLimits
+from app.model.sphere import SphereOnSpring
+from app.simulation.auto import AUTO_DRAG_LAW, AutoChoice, auto_note, resolve_drag_law
+from app.simulation.budget import WorkLimits, check_cost
 from app.simulation.cost import CostEstimate
 from app.simulation.errors import RefusedError
+from app.simulation.methods import EXACT, REFERENCE, TRUTHS
 from app.simulation.run import Numerics, run_cost, simulate
 from app.simulation.studies import compare_fluids, compare_fluids_cost, convergence, convergence_plan
 from app.web import bounds
@@ -131,16 +135,38 @@ def _numerics(request: SimulationRequest) -> Numerics:
     )
 
 
+def chosen_system(
+    request: SphereFields, viscosity_pa_s: float, density_kg_m3: float, duration_s: float
+) -> tuple[SphereOnSpring, AutoChoice | None]:
+    """The request's system; with ``drag=auto``, under the law its own Reynolds number picks (and how it was picked)."""
+    system = request.system(viscosity_pa_s, density_kg_m3)
+    if request.drag != AUTO_DRAG_LAW:
+        return system, None
+    choice = resolve_drag_law(system, duration_s)
+    return choice.system, choice
+
+
+def _auto_numerics(numerics: Numerics, system: SphereOnSpring) -> Numerics:
+    """drag=auto: the truth the chosen law has (the closed form where it exists, else the reference) stands for either."""
+    truth = EXACT if system.has_exact_solution else REFERENCE
+    methods = tuple(dict.fromkeys(truth if name in TRUTHS else name for name in numerics.methods))
+    return dataclasses.replace(numerics, methods=methods)
+
+
 def simulation_outcome(
     request: SimulationRequest, table: FluidTable, where: Where, limits: WorkLimits | None = None, cancel: np.ndarray | None = None
 ) -> dict[str, Any]:
     """Run the request; the JSON body as a dict (NumPy arrays left for orjson)."""
     fluid = fluid_of(request, table, where)
-    system = request.system(fluid["viscosity_pa_s"], fluid["density_kg_m3"])
+    system, choice = chosen_system(request, fluid["viscosity_pa_s"], fluid["density_kg_m3"], request.duration_s)
     parameters = request.model_dump(exclude={"format", "viscosity_pa_s", "density_kg_m3", "fluid"})
     parameters["fluid"] = fluid
-    outcome = simulate(system, _numerics(request), limits, cancel)
+    numerics = _numerics(request) if choice is None else _auto_numerics(_numerics(request), system)
+    outcome = simulate(system, numerics, limits, cancel)
     outcome["system"]["models"].append(fluid_model(fluid))
+    outcome["system"]["auto_drag_laws"] = None if choice is None else list(choice.tried)
+    if choice is not None:
+        outcome["warnings"].insert(0, auto_note(choice))
     return {"parameters": parameters, **outcome}
 
 
@@ -170,7 +196,8 @@ def _encode(outcome: dict[str, Any], request: SimulationRequest, accept: str) ->
 def simulation_job(request: SimulationRequest, table: FluidTable, where: Where, accept: str, limits: WorkLimits) -> Job:
     """The run, priced; refused here (422) if it is over ``limits``."""
     fluid = fluid_of(request, table, where)
-    _, cost = run_cost(request.system(fluid["viscosity_pa_s"], fluid["density_kg_m3"]), _numerics(request), limits)
+    system, choice = chosen_system(request, fluid["viscosity_pa_s"], fluid["density_kg_m3"], request.duration_s)
+    _, cost = run_cost(system, _numerics(request) if choice is None else _auto_numerics(_numerics(request), system), limits)
 
     def work(cancel: np.ndarray) -> Response:
         return _encode(simulation_outcome(request, table, where, limits, cancel), request, accept)
@@ -190,13 +217,14 @@ def _parameters(request: SphereFields, exclude: set[str]) -> dict[str, Any]:
 def convergence_job(request: ConvergenceRequest, table: FluidTable, limits: WorkLimits) -> Job:
     """The work-precision study of the request's sphere and methods, priced."""
     fluid = fluid_of(request, table, "body")
-    system = request.system(fluid["viscosity_pa_s"], fluid["density_kg_m3"])
+    system, choice = chosen_system(request, fluid["viscosity_pa_s"], fluid["density_kg_m3"], request.duration_s)
     plan = convergence_plan(system, request.duration_s, list(request.methods), request.time_steps_s, request.tolerances, limits)
 
     def work(cancel: np.ndarray) -> Response:
         study = convergence(system, request.duration_s, list(request.methods), request.time_steps_s, request.tolerances, limits, cancel)
         parameters = _parameters(request, {"viscosity_pa_s", "density_kg_m3", "fluid"}) | {"fluid": fluid}
-        return FastJSONResponse({"parameters": parameters, **study})
+        auto = None if choice is None else list(choice.tried)
+        return FastJSONResponse({"parameters": parameters, "drag_law": system.drag_law.name, "auto_drag_laws": auto, **study})
 
     return Job(plan, work)
 
@@ -207,12 +235,31 @@ def compare_fluids_job(request: CompareFluidsRequest, table: FluidTable, limits:
         if fid not in table:
             raise unknown_fluid("body", ("fluids", index))
     chosen = [table[fid] for fid in (request.fluids or table)]
-    template = request.system(chosen[0].viscosity_pa_s, chosen[0].density_kg_m3)
+    groups: dict[str, list[int]] = {}  # drag=auto: each fluid may take its own law; one batch per law
+    templates: dict[str, SphereOnSpring] = {}
+    tried: list[tuple[str, ...] | None] = []
+    for index, f in enumerate(chosen):
+        system, choice = chosen_system(request, f.viscosity_pa_s, f.density_kg_m3, request.duration_s)
+        groups.setdefault(system.drag_law.name, []).append(index)
+        templates.setdefault(system.drag_law.name, system)
+        tried.append(None if choice is None else choice.tried)
     fluids = [(f.id, f.viscosity_pa_s, f.density_kg_m3) for f in chosen]
-    cost = compare_fluids_cost(template, fluids, request.duration_s, limits)
+    costs = [compare_fluids_cost(templates[law], [fluids[i] for i in rows], request.duration_s, limits) for law, rows in groups.items()]
+    cost = CostEstimate()
+    for part in costs:
+        for name, seconds in part.parts.items():
+            cost.add(name, seconds, part.fields[name])
+    check_cost(cost, limits, {"duration_s": "shorten duration_s", "fluids": "compare fewer fluids"})
 
     def work(cancel: np.ndarray) -> Response:
-        rows, warnings = compare_fluids(template, fluids, request.duration_s, limits, cancel)
+        rows: list[dict[str, Any]] = [{} for _ in chosen]
+        warnings: list[str] = []
+        for law, members in groups.items():
+            group_rows, group_warnings = compare_fluids(templates[law], [fluids[i] for i in members], request.duration_s, limits, cancel)
+            warnings += group_warnings
+            for index, row in zip(members, group_rows, strict=True):
+                laws = tried[index]
+                rows[index] = row | {"drag_law": law, "auto_drag_laws": None if laws is None else list(laws)}
         for row, fluid in zip(rows, chosen, strict=True):
             row["name"] = fluid.name
             row["temperature_c"] = fluid.temperature_c

@@ -17,6 +17,7 @@ from app.model.drag import DEFAULT_DRAG_LAW, DRAG_LAWS
 from app.model.fluids import Fluid
 from app.model.regimes import Regime
 from app.model.sphere import Orientation, SphereOnSpring
+from app.simulation.auto import AUTO_DRAG_LAW
 from app.simulation.methods import integrator_names, method_names
 from app.web import bounds
 from app.web.choices import NAME, Identifier, RegistryChoice
@@ -29,6 +30,7 @@ DragLawName = Annotated[str, NAME, RegistryChoice(lambda: DRAG_LAWS, "drag law",
 MethodName = Annotated[str, NAME, RegistryChoice(method_names, "method", f"{CATALOGUE_PATH} (methods)")]
 IntegratorName = Annotated[str, NAME, RegistryChoice(integrator_names, "integrator", f"{CATALOGUE_PATH} (fixed_step or adaptive methods)")]
 TruthName = Literal["exact", "reference"]
+DragChoice = Annotated[str, NAME, RegistryChoice(lambda: (*DRAG_LAWS, AUTO_DRAG_LAW), "drag law", f"{CATALOGUE_PATH} (drag_laws), or auto")]
 ContainerName = Annotated[str, NAME, RegistryChoice(lambda: CONTAINERS, "container", f"{CATALOGUE_PATH} (containers)")]
 
 SIMULATION_EXAMPLE: dict[str, Any] = {
@@ -128,10 +130,11 @@ class SphereFields(StrictModel):
         unit="kg",
         description="The spring's own mass m_s [kg]: a third of it adds to the inertia, half its weight to the load (Rayleigh).",
     )
-    drag: DragLawName = Field(
+    drag: DragChoice = Field(
         DEFAULT_DRAG_LAW,
         title="Drag law",
-        description="Drag law, by name; `GET /catalogue` lists each with its formula, its Reynolds range and its reference.",
+        description="Drag law, by name; `GET /catalogue` lists each with its formula, its Reynolds range and its reference. "
+        "`auto`: the law the Reynolds number of its own motion says holds (reported in `system.drag_law`).",
     )
     drag_coefficient_cd: float = quantity(
         bounds.DEFAULT_DRAG_COEFFICIENT_CD,
@@ -228,7 +231,7 @@ class SphereFields(StrictModel):
             fluid_density_kg_m3=density_kg_m3,
             initial_position_m=self.initial_position_m,
             initial_velocity_m_per_s=self.initial_velocity_m_per_s,
-            drag_law=DRAG_LAWS[self.drag],
+            drag_law=DRAG_LAWS[DEFAULT_DRAG_LAW if self.drag == AUTO_DRAG_LAW else self.drag],
             drag_coefficient_cd=self.drag_coefficient_cd,
             added_mass=self.added_mass,
             orientation=self.orientation,
@@ -508,6 +511,10 @@ class ConvergenceResponse(BaseModel):
     """A work-precision diagram: error against right-hand-side evaluations for every method."""
 
     parameters: dict[str, Any]
+    drag_law: DragLawName = Field(description="The law the study ran (drag=auto: the one its Reynolds number chose).")
+    auto_drag_laws: list[DragLawName] | None = Field(
+        None, description="drag=auto: the laws tried in turn, the last the one that ran; null when the request named its law."
+    )
     error_reference: TruthName
     reference_error_m: float | None = Field(
         description="The reference's own error, bounded by its largest difference from a run ten times looser; null for a closed form."
@@ -535,6 +542,10 @@ class FluidComparison(BaseModel):
     valid_drag_law: DragLawName | None
     final_position_m: float | None
     final_velocity_m_per_s: float | None
+    drag_law: DragLawName | None = Field(None, description="The law this fluid ran under (drag=auto may choose one per fluid).")
+    auto_drag_laws: list[DragLawName] | None = Field(
+        None, description="drag=auto: the laws tried in turn, the last the one that ran; null when the request named its law."
+    )
 
 
 class CompareFluidsResponse(BaseModel):
@@ -590,6 +601,9 @@ class SystemOut(BaseModel):
     """Derived quantities of the system; null where a quantity does not exist (no damping, no oscillation)."""
 
     drag_law: DragLawName
+    auto_drag_laws: list[DragLawName] | None = Field(
+        None, description="drag=auto: the laws tried in turn, the last the one that ran; null when the request named its law."
+    )
     valid_drag_law: DragLawName | None = Field(description="The law the Reynolds number says holds here; null past the drag crisis.")
     error_reference: TruthName = Field(description="What the errors are measured against.")
     models: list[ModelReference] = Field(description="The laws and property models that produced this answer, with their references.")
