@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import dataclasses
 import json
 import math
 import os
@@ -31,7 +32,11 @@ from scipy.integrate import solve_ivp
 
 from app import solver
 from app.main import create_app
+from app.model.drag import DRAG_LAWS
 from app.model.sphere import SphereOnSpring
+from app.simulation.budget import AdaptiveBudget, WorkLimits
+from app.simulation.memory import integration_inputs, step_history_rate
+from app.simulation.run import reference_solution
 from app.web.settings import Settings
 from bench import serving
 
@@ -176,6 +181,64 @@ def bench_adaptive(quick: bool) -> dict[str, Any]:
                 )
             )
     return data | {"table": rows}
+
+
+def bench_history(quick: bool) -> dict[str, Any]:
+    """What the Basset history force and the restarted reference cost, against the memoryless and plain runs."""
+    repeats = 3 if quick else 9
+    glycerin = (1.412, 1261.0)
+    bbo = SphereOnSpring(0.5, 0.05, 10.0, *glycerin, 0.1, drag_law=DRAG_LAWS["unsteady_stokes"])
+    stokes = SphereOnSpring(0.5, 0.05, 10.0, *glycerin, 0.1, added_mass=True)
+    plan = solver.plan_steps(10.0, 0.01, 1001, 1e-9)
+    params, z0 = integration_inputs(bbo, step_history_rate(0.01), 10.0)
+    with_modes = measure(lambda: solver.integrate_fixed(solver.RK4, bbo.dynamics, params, 0.1, 0.0, plan, 1e6, None, z0), repeats)
+    plain = measure(
+        lambda: solver.integrate_fixed(solver.RK4, stokes.dynamics, stokes.acceleration_parameters, 0.1, 0.0, plan, 1e6), repeats
+    )
+    t = plan.sample_times
+    own_exact = measure(lambda: dataclasses.replace(bbo).exact(t), repeats)  # a fresh system: roots and quadrature included
+    closed = measure(lambda: stokes.exact(t), repeats)
+    quadratic = SphereOnSpring(0.5, 0.05, 10.0, 1.0016e-3, 998.21, 0.1, drag_law=DRAG_LAWS["quadratic"])
+    budget = AdaptiveBudget(WorkLimits(100.0))
+    restarted = measure(lambda: reference_solution(quadratic, 10.0, t, budget), 3)
+    scale = np.array([0.1, 0.1 * quadratic.natural_angular_frequency_rad_per_s]) * 1e-12
+    dense = np.linspace(0.0, 10.0, 4001)
+    smooth = measure(
+        lambda: solver.DOP853.integrate(quadratic.dynamics, quadratic.acceleration_parameters, 0.1, 0.0, 10.0, dense, 1e-12, scale, 10**8),
+        3,
+    )
+    modes = int(z0.size)
+    return {
+        "rk4_with_modes_s": with_modes,
+        "rk4_memoryless_s": plain,
+        "basset_exact_s": own_exact,
+        "closed_form_s": closed,
+        "restarted_reference_s": restarted,
+        "plain_reference_s": smooth,
+        "table": [
+            (
+                f"rk4 with the history force ({modes} modes), 1,000 steps",
+                spread(with_modes, 1e6, "us"),
+                f"{plain['median'] * 1e6:.3g} us memoryless",
+                f"{with_modes['median'] / plain['median']:.1f}x",
+                "the modes' cost, stated",
+            ),
+            (
+                "unsteady_stokes exact, 1,001 samples",
+                spread(own_exact, 1e3, "ms"),
+                f"{closed['median'] * 1e3:.3g} ms classical closed form",
+                f"{own_exact['median'] / closed['median']:.0f}x",
+                "fits a request (< 20 ms)",
+            ),
+            (
+                "reference restarted at kinks (quadratic, water)",
+                spread(restarted, 1e3, "ms"),
+                f"{smooth['median'] * 1e3:.3g} ms compiled DOP853 across them",
+                f"{restarted['median'] / smooth['median']:.0f}x",
+                "the truth's price, stated",
+            ),
+        ],
+    }
 
 
 def naive_app() -> FastAPI:
@@ -409,6 +472,7 @@ def main(argv: list[str] | None = None) -> int:
         "c_loop": serving.bench_c_loop,
         "batch": bench_batch,
         "adaptive": bench_adaptive,
+        "history": bench_history,
         "endpoint": bench_endpoint,
         "http": bench_http,
         "ratios": serving.bench_http_ratios,

@@ -147,13 +147,16 @@ def adaptive_seconds(
     return SAFETY * seconds
 
 
-def reference_seconds(system: SphereOnSpring, duration_s: float, samples: int, method: solver.AdaptiveMethod) -> float:
+def reference_seconds(
+    system: SphereOnSpring, duration_s: float, samples: int, method: solver.AdaptiveMethod, restarted: bool = False
+) -> float:
     """CPU seconds of the reference solution with ``method`` (DOP853 at rtol 1e-12, or Radau where that is too stiff).
 
-    A force with kinks: SciPy's method restarted at each, two crossings of each kink a period (or an e-fold of decay).
+    ``restarted`` (a force with kinks): SciPy's method restarted at each, two crossings of each kink a period (or an
+    e-fold of decay).
     """
     kinks = 2 * len(system.drag_law.nonsmooth_speeds_m_per_s(system))
-    if not kinks:
+    if not kinks or not restarted:
         scale = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M) * REFERENCE_RTOL
         return adaptive_seconds(method, system, duration_s, REFERENCE_RTOL, scale, samples)
     scale = max(system.amplitude_scale_m, AMPLITUDE_FLOOR_M) * RESTARTED_REFERENCE_ATOL_FRACTION
@@ -182,6 +185,7 @@ def simulation_cost(
     atol: float,
     energy_terms: bool,
     reference_method: solver.AdaptiveMethod,
+    restarted: bool = False,
 ) -> CostEstimate:
     """The CPU cost of one run: every method, the truth (``reference_method`` where there is no closed form), the output."""
     cost = CostEstimate()
@@ -189,7 +193,8 @@ def simulation_cost(
     if system.has_exact_solution:
         cost.add(EXACT, exact_seconds(system, n_samples), "max_points")
     else:
-        cost.add(REFERENCE, reference_seconds(system, duration_s, n_samples + REFERENCE_DENSE_SAMPLES, reference_method), "duration_s")
+        samples = n_samples + REFERENCE_DENSE_SAMPLES
+        cost.add(REFERENCE, reference_seconds(system, duration_s, samples, reference_method, restarted), "duration_s")
     for name in methods:
         method = solver.METHODS.get(name)
         if isinstance(method, solver.ButcherTableau):

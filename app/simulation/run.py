@@ -16,7 +16,7 @@ from app import solver
 from app.model.errors import NoClosedFormError
 from app.model.sphere import RAYLEIGH_REFERENCE, SphereOnSpring
 from app.simulation.budget import WHOLE_STEPS_REL_TOL, AdaptiveBudget, WorkLimits, check_cost, check_output, check_stiffness, too_stiff_for
-from app.simulation.cost import CostEstimate, simulation_cost
+from app.simulation.cost import CostEstimate, reference_seconds, simulation_cost
 from app.simulation.errors import RefusedError
 from app.simulation.memory import integration_inputs, step_history_rate
 from app.simulation.methods import (
@@ -35,8 +35,12 @@ REFERENCE_SPEED_SAMPLES = 4001  # dense samples of the reference for the peak sp
 POTENTIAL_FLOW_ADDED_MASS = "G. K. Batchelor, An Introduction to Fluid Dynamics (Cambridge, 1967), section 6.4: added mass rho_f V / 2"
 REFERENCE_SOURCE = (
     "E. Hairer, S. P. Norsett and G. Wanner, Solving Ordinary Differential Equations I, 2nd ed. (Springer, 1993): "
-    f"DOP853 at rtol {REFERENCE_RTOL:g}; for a force with kinks, restarted at each by event location, at rtol {RESTARTED_REFERENCE_RTOL:g}"
+    f"DOP853 at rtol {REFERENCE_RTOL:g}"
 )
+RESTARTED_REFERENCE_SOURCE = (
+    f"{REFERENCE_SOURCE}; restarted at each kink of the force by event location, at rtol {RESTARTED_REFERENCE_RTOL:g}"
+)
+RESTART_BUDGET_SHARE = 0.25  # a run's reference restarts at kinks while that costs at most this share of the budget
 
 
 @dataclass(frozen=True)
@@ -65,6 +69,8 @@ class Truth:
     peak_speed_m_per_s: float
     min_speed_m_per_s: float
     trajectory: solver.Trajectory | None = None
+    restarted: bool = False
+    """Whether the reference restarted at the force's kinks."""
 
 
 def plan(numerics: Numerics) -> solver.StepPlan:
@@ -91,9 +97,22 @@ def kinks_m_per_s(system: SphereOnSpring) -> tuple[float, ...]:
     return tuple(sorted({sign * speed for speed in system.drag_law.nonsmooth_speeds_m_per_s(system) for sign in (1.0, -1.0)}))
 
 
-def reference_tolerances(system: SphereOnSpring, looser: float = 1.0) -> tuple[float, np.ndarray]:
+def restarts_at_kinks(system: SphereOnSpring, duration_s: float, samples: int, limits: WorkLimits) -> bool:
+    """Whether a run's reference restarts at the force's kinks: where it has kinks and that costs at most a quarter of the budget.
+
+    Past that (long runs) the compiled reference steps across them, its error up to about 1e-9 of the amplitude
+    (measured 2e-12 to 1e-10 m at 0.1 m), still far below any error a method shows at the service's tolerances; the
+    response's models say which. The accuracy study always restarts (its finest rungs need the smaller error).
+    """
+    if not kinks_m_per_s(system):
+        return False
+    method = reference_method(system, duration_s, limits)
+    return reference_seconds(system, duration_s, samples, method, restarted=True) <= RESTART_BUDGET_SHARE * limits.cpu_seconds
+
+
+def reference_tolerances(system: SphereOnSpring, looser: float = 1.0, restarted: bool = True) -> tuple[float, np.ndarray]:
     """``(rtol, atol)`` of the reference (restarted at kinks: tighter), both times ``looser``."""
-    restarted = bool(kinks_m_per_s(system))
+    restarted = restarted and bool(kinks_m_per_s(system))
     rtol = RESTARTED_REFERENCE_RTOL if restarted else REFERENCE_RTOL
     fraction = RESTARTED_REFERENCE_ATOL_FRACTION if restarted else REFERENCE_ATOL_FRACTION
     scale = max(system.amplitude_scale_m, abs(system.equilibrium_position_m), AMPLITUDE_FLOOR_M)
@@ -101,18 +120,17 @@ def reference_tolerances(system: SphereOnSpring, looser: float = 1.0) -> tuple[f
 
 
 def reference_solution(
-    system: SphereOnSpring, duration_s: float, t: np.ndarray, budget: AdaptiveBudget, looser: float = 1.0
+    system: SphereOnSpring, duration_s: float, t: np.ndarray, budget: AdaptiveBudget, looser: float = 1.0, restarted: bool = True
 ) -> tuple[solver.Trajectory, np.ndarray]:
-    """DOP853 at rtol 1e-12 (Radau if the system is too stiff for it; restarted at kinks of the force, at rtol 1e-13).
+    """DOP853 at rtol 1e-12 (Radau if the system is too stiff for it; ``restarted``: at each kink of the force, at rtol 5e-14).
 
     Returns its samples on ``t`` and its dense speeds; ``looser`` multiplies both tolerances (for an estimate of its error).
     """
-    rtol, atol = reference_tolerances(system, looser)
+    rtol, atol = reference_tolerances(system, looser, restarted)
     dense = np.union1d(t, np.linspace(0.0, duration_s, REFERENCE_SPEED_SAMPLES))
     method = reference_method(system, duration_s, budget.limits)
-    trajectory = budget.run(
-        method, system, duration_s, dense, rtol, atol, REFERENCE, field="duration_s", kinks_m_per_s=kinks_m_per_s(system)
-    )
+    kinks = kinks_m_per_s(system) if restarted else ()
+    trajectory = budget.run(method, system, duration_s, dense, rtol, atol, REFERENCE, field="duration_s", kinks_m_per_s=kinks)
     on_grid = np.searchsorted(dense, t)
     speeds = np.abs(trajectory.v)
     trajectory.x, trajectory.v = trajectory.x[on_grid], trajectory.v[on_grid]
@@ -131,15 +149,24 @@ def find_truth(system: SphereOnSpring, numerics: Numerics, t: np.ndarray, budget
     if EXACT in numerics.methods:
         error = NoClosedFormError(system.drag_law.name)
         raise RefusedError("methods", f"exact is unavailable: {error.message}; ask for reference instead", "unavailable") from error
-    trajectory, speeds = reference_solution(system, numerics.duration_s, t, budget)
+    restarted = restarts_at_kinks(system, numerics.duration_s, t.size + REFERENCE_SPEED_SAMPLES, budget.limits)
+    trajectory, speeds = reference_solution(system, numerics.duration_s, t, budget, restarted=restarted)
     if trajectory.final_x is None or trajectory.final_v is None:
         raise RefusedError("duration_s", "the reference solution diverged; shorten duration_s")
     return Truth(
-        REFERENCE, trajectory.x, trajectory.v, trajectory.final_x, trajectory.final_v, float(speeds.max()), float(speeds.min()), trajectory
+        REFERENCE,
+        trajectory.x,
+        trajectory.v,
+        trajectory.final_x,
+        trajectory.final_v,
+        float(speeds.max()),
+        float(speeds.min()),
+        trajectory,
+        restarted,
     )
 
 
-def provenance(system: SphereOnSpring, truth_label: str) -> list[dict[str, str]]:
+def provenance(system: SphereOnSpring, truth_label: str, restarted: bool = False) -> list[dict[str, str]]:
     """Which laws and models produced the answer, each with its reference."""
     law = system.drag_law
     models = [{"role": "drag_law", "name": law.name, "label": law.label, "reference": law.reference}]
@@ -155,7 +182,8 @@ def provenance(system: SphereOnSpring, truth_label: str) -> list[dict[str, str]]
     if truth_label == EXACT:
         models.append({"role": "truth", "name": EXACT, "label": "Closed form", "reference": law.reference})
     else:
-        models.append({"role": "truth", "name": REFERENCE, "label": "Reference solution", "reference": REFERENCE_SOURCE})
+        source = RESTARTED_REFERENCE_SOURCE if restarted else REFERENCE_SOURCE
+        models.append({"role": "truth", "name": REFERENCE, "label": "Reference solution", "reference": source})
     return models
 
 
@@ -172,7 +200,7 @@ def describe_system(system: SphereOnSpring, truth: Truth) -> dict[str, Any]:
         "drag_law": system.drag_law.name,
         "valid_drag_law": None if valid is None else valid.name,
         "error_reference": truth.label,
-        "models": provenance(system, truth.label),
+        "models": provenance(system, truth.label, truth.restarted),
         "drag_coefficient_kg_per_s": system.stokes_drag_coefficient_kg_per_s,
         "effective_damping_kg_per_s": system.effective_damping_kg_per_s,
         "effective_mass_kg": system.effective_mass_kg,
@@ -268,6 +296,7 @@ def run_cost(system: SphereOnSpring, numerics: Numerics, limits: WorkLimits) -> 
     s, d = linearized(system, 0.0)
     for method in _adaptive(numerics):
         check_stiffness(method, system, numerics.duration_s, s, d, limits, numerics.rtol)
+    samples = schedule.n_samples + REFERENCE_SPEED_SAMPLES
     cost = simulation_cost(
         system,
         numerics.methods,
@@ -279,6 +308,7 @@ def run_cost(system: SphereOnSpring, numerics: Numerics, limits: WorkLimits) -> 
         numerics.atol,
         numerics.energy_terms,
         reference_method(system, numerics.duration_s, limits),
+        restarts_at_kinks(system, numerics.duration_s, samples, limits),
     )
     check_cost(cost, limits, _advice(numerics, cost, limits))
     return schedule, cost

@@ -91,7 +91,7 @@ def convergence_cost(
     if not system.has_exact_solution:  # the reference, and the looser one that bounds its error
         truth = reference_method(system, duration_s, limits)
         samples = REFERENCE_DENSE_SAMPLES + LADDER_SAMPLES * len(steps)
-        cost.add(REFERENCE, 2.0 * reference_seconds(system, duration_s, samples, truth), "duration_s")
+        cost.add(REFERENCE, 2.0 * reference_seconds(system, duration_s, samples, truth, restarted=True), "duration_s")
     for name in methods:
         method = solver.METHODS[name]
         if isinstance(method, solver.ButcherTableau):

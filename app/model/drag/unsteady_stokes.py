@@ -94,7 +94,7 @@ class UnsteadyStokes(DragLaw):
     reynolds_range = (0.0, STOKES_REYNOLDS_LIMIT)
     priority = 0
     dynamics = BASSET_DYNAMICS
-    cost_per_evaluation_ns = 4.0  # the memoryless part; each mode adds MODE_COST_NS (python -m bench, cost section)
+    cost_per_evaluation_ns = 4.0  # the memoryless part; the modes are priced per stage (cost.MODE_STAGE_NS, python -m bench history)
     advantage = "The fluid's inertia matters at this frequency (the sphere is large against the viscous penetration depth)"
 
     def state(self, system: SphereOnSpring) -> LawState:
