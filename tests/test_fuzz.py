@@ -34,6 +34,7 @@ import pytest
 import schemathesis
 from schemathesis.errors import FailureGroup
 
+from app.model.containers import CONTAINERS
 from app.model.fluids import load_fluid_table
 from app.web.schemas import CUSTOM_FLUID
 
@@ -138,6 +139,9 @@ def _refusal_kind(item: dict[str, Any], case: Any = None) -> str | None:
         return "unavailable"
     if kind == "value_error" and field in ("viscosity_pa_s", "density_kg_m3") and ("not both" in msg or "needs" in msg):
         return "fluid_conflict"
+    sizes = {c.size_field for c in CONTAINERS.values() if c.size_field}
+    if kind == "value_error" and field in sizes and ("container=" in msg or "must exceed radius_m" in msg):
+        return "container_conflict"
     return None
 
 
@@ -178,13 +182,19 @@ KNOWN_FAILURES = (
     ),
     Known("FZ-3", "ST202", "a run over the work limits: valid, yet 422 work_limit", _rejected_valid("work_limit")),
     Known(
+        "FZ-12",
+        "ST202",
+        "a container's size without its container, a container without its size, or a size inside the sphere: valid, yet 422",
+        _rejected_valid("container_conflict"),
+    ),
+    Known(
         "FZ-11",
         "ST202",
         "exact asked for with a nonlinear drag law (no closed form exists): valid, yet 422 unavailable",
         _rejected_valid("unavailable"),
     ),
 )
-# Server errors are never tolerated. FZ-2, FZ-4 to FZ-10 are fixed: see FIXED.
+# Server errors are never tolerated. FZ-2, FZ-4 to FZ-10 and FZ-13 are fixed: see FIXED.
 
 CASES: collections.Counter[str] = collections.Counter()
 STATUSES: collections.Counter[tuple[str, int]] = collections.Counter()
@@ -222,6 +232,14 @@ def test_schema_contract(case) -> None:
 # --- Positive requests repaired to pass the cross-field rules -------------------------------------------
 
 
+def _number(value: Any, default: float) -> float:
+    """A query's or a body's number (a query sends strings), else ``default``."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return default
+
+
 def _repair(values: dict[str, Any]) -> None:
     """Make a schema-valid request valid across fields too: one source for the fluid (and whole numbers as ints)."""
     fluid = values.get("fluid")
@@ -232,6 +250,13 @@ def _repair(values: dict[str, Any]) -> None:
     elif fluid == CUSTOM_FLUID or custom != (None, None):
         values["viscosity_pa_s"] = 1e-3 if custom[0] is None else custom[0]
         values["density_kg_m3"] = 1e3 if custom[1] is None else custom[1]
+    chosen = CONTAINERS.get(values.get("container", "none"))
+    for container in CONTAINERS.values():
+        if container.size_field and (chosen is None or container.size_field != chosen.size_field):
+            values.pop(container.size_field, None)
+    if chosen is not None and chosen.size_field:  # a boundary that leaves room for the sphere
+        radius = _number(values.get("radius_m"), 0.05)
+        values[chosen.size_field] = min(max(_number(values.get(chosen.size_field), 0.0), 2.0 * radius), 100.0)
     for name in INTEGER_FIELDS:
         value = values.get(name)
         if isinstance(value, float) and value.is_integer():
@@ -372,6 +397,12 @@ def replay_fz11() -> None:
     _agree("POST", "/simulate", {"drag": "quadratic", "methods": ["rk4", "exact"], "max_points": 4})
 
 
+def replay_fz12() -> None:
+    _agree("POST", "/simulate", {"container": "wall", "max_points": 4})
+    _agree("POST", "/simulate", {"container_radius_m": 0.2, "max_points": 4})
+    _agree("POST", "/simulate", {"container": "cylinder", "container_radius_m": 0.01, "max_points": 4})
+
+
 def replay_fz10() -> None:
     _agree("POST", "/simulate", {"max_points": 4.0})
 
@@ -393,11 +424,17 @@ def replay_fz9() -> None:
     _solved("GET", "/simulate", {"fluid": "custom", "viscosity_pa_s": 1e-310, "density_kg_m3": 1000.0, "methods": ["rk4"], "max_points": 4})
 
 
+def replay_fz13() -> None:
+    """A subnormal spring mass left the exact-fundamental root search without a sign change: 500."""
+    _solved("POST", "/simulate", {"spring_mass_kg": 5e-324, "methods": ["rk4"], "max_points": 4})
+
+
 OPEN = {
     "FZ-1-body": (replay_fz1_body, "FZ-1: the body schema allows a table fluid with custom properties; the server refuses it"),
     "FZ-1-query": (replay_fz1_query, "FZ-1: query parameters cannot state the fluid rule; the server refuses the combination"),
     "FZ-3": (replay_fz3, "FZ-3: work limits are not in the schema; by design the server refuses such runs with 422"),
     "FZ-11": (replay_fz11, "FZ-11: the schema cannot say that exact needs a drag law with a closed form; the server refuses it"),
+    "FZ-12": (replay_fz12, "FZ-12: the schema cannot tie a container's size to the container and the sphere; the server refuses it"),
 }
 FIXED = {  # found by this fuzzing, fixed since: their replays guard the fixes
     "FZ-2": replay_fz2,  # methods, fluids, time_steps_s, tolerances had no uniqueItems; the server refused repeats
@@ -408,6 +445,7 @@ FIXED = {  # found by this fuzzing, fixed since: their replays guard the fixes
     "FZ-8": replay_fz8,  # dop853 divided 0 by 0 in its error norm when the amplitude was tiny: 500
     "FZ-9": replay_fz9,  # a subnormal viscosity made Re infinite and formatting it raised: 500
     "FZ-10": replay_fz10,  # strict JSON validation refused 4.0 for an integer, which JSON Schema allows
+    "FZ-13": replay_fz13,  # a subnormal spring_mass_kg: the Rayleigh check's root search had no bracket: 500
 }
 
 

@@ -53,6 +53,7 @@ class Orientation(StrEnum):
         return "Horizontal: gravity across the motion" if self is Orientation.HORIZONTAL else "Vertical: gravity and buoyancy, x downward"
 
 
+LIGHT_SPRING_RATIO = 1e-6  # m_s/m below this: Rayleigh's frequency is exact to O((m_s/m)^2) = 1e-12
 RAYLEIGH_REFERENCE = "Lord Rayleigh, The Theory of Sound, vol. 1 (Macmillan, 1877), section 156: a third of the spring's mass"
 
 
@@ -68,9 +69,9 @@ def spring_fundamental_ratio(mass_kg: float, spring_mass_kg: float) -> float:
     The wave equation along the spring gives ``w = beta sqrt(k / m_s)`` with ``beta tan beta = m_s / m``
     (A. P. French, *Vibrations and Waves*, Norton 1971, ch. 6); 1 when the spring is massless.
     """
-    if spring_mass_kg <= 0.0:
-        return 1.0
     mu = spring_mass_kg / mass_kg
+    if mu < LIGHT_SPRING_RATIO:
+        return 1.0
     beta = brentq(lambda b: b * math.tan(b) - mu, 1e-12, 0.5 * math.pi - 1e-15)
     return beta * math.sqrt((1.0 + mu / 3.0) / mu)
 

@@ -580,18 +580,22 @@ class ResolvedParameters(BaseModel):
     rtol: float
     atol: float
     max_points: int
-    drag: DragLawName
+    spring_mass_kg: float
+    drag: DragChoice = Field(description="As asked for (`auto` included); the law that ran is `system.drag_law`.")
     drag_coefficient_cd: float
     added_mass: bool
     orientation: Orientation
     gravity_m_per_s2: float
+    container: ContainerName
+    wall_distance_m: float | None
+    container_radius_m: float | None
     energy_terms: bool
 
 
 class ModelReference(BaseModel):
     """One law or model that produced the answer, with its reference."""
 
-    role: str = Field(description="What it did: `drag_law`, `added_mass`, `truth`, `fluid_properties`.")
+    role: str = Field(description="What it did: `drag_law`, `added_mass`, `spring_mass`, `container`, `truth`, `fluid_properties`.")
     name: str
     label: str
     reference: str
