@@ -7,6 +7,7 @@ not be absurdly pessimistic either.
 
 from __future__ import annotations
 
+import gc
 import time
 from typing import Any
 
@@ -35,10 +36,24 @@ def warm() -> None:
     warm_kernels()
 
 
-def _cpu(fn: Any) -> tuple[Any, float]:
-    started = time.process_time()
-    result = fn()
-    return result, time.process_time() - started
+def _cpu(fn: Any, repeats: int = 3) -> tuple[Any, float]:
+    """The least process CPU time of ``repeats`` calls, the garbage collector held off.
+
+    The least is the request's own cost: what a run measures beyond it comes from elsewhere in the test
+    process (a collection of the whole suite's garbage, a server thread left by another module's fixture).
+    """
+    times = []
+    result = None
+    gc.collect()
+    gc.disable()
+    try:
+        for _ in range(repeats):
+            started = time.process_time()
+            result = fn()
+            times.append(time.process_time() - started)
+    finally:
+        gc.enable()
+    return result, min(times)
 
 
 QUERIES = [
