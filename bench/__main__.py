@@ -190,7 +190,7 @@ def bench_history(quick: bool) -> dict[str, Any]:
     bbo = SphereOnSpring(0.5, 0.05, 10.0, *glycerin, 0.1, drag_law=DRAG_LAWS["unsteady_stokes"])
     stokes = SphereOnSpring(0.5, 0.05, 10.0, *glycerin, 0.1, added_mass=True)
     plan = solver.plan_steps(10.0, 0.01, 1001, 1e-9)
-    params, z0 = integration_inputs(bbo, step_history_rate(0.01), 10.0)
+    params, z0, _ = integration_inputs(bbo, step_history_rate(0.01), 10.0)
     with_modes = measure(lambda: solver.integrate_fixed(solver.RK4, bbo.dynamics, params, 0.1, 0.0, plan, 1e6, None, z0), repeats)
     plain = measure(
         lambda: solver.integrate_fixed(solver.RK4, stokes.dynamics, stokes.acceleration_parameters, 0.1, 0.0, plan, 1e6), repeats

@@ -134,7 +134,7 @@ def test_without_the_near_field_inertia_the_phase_drifts() -> None:
 
     system = bbo(FLUIDS["water"])
     plan = solver.plan_steps(10.0, 0.01, 1001, 1e-9)
-    params, z0 = integration_inputs(system, 100.0, 10.0)
+    params, z0, _ = integration_inputs(system, 100.0, 10.0)
     modes = HistoryModes(100.0, 10.0)
     beta = 6 * 0.05**2 * math.sqrt(math.pi * FLUIDS["water"][0] * FLUIDS["water"][1])
     scale = (system.effective_mass_kg + beta * modes.near_field_s) / system.effective_mass_kg
@@ -209,3 +209,23 @@ def test_the_default_accuracy_study_fits_the_budget_by_trimming_the_stiff_rungs(
         assert 0.9 <= out["results"][name]["fitted_order"] <= 2.0
     with pytest.raises(RefusedError):  # a ladder given explicitly is run as given, or refused
         convergence(system, 10.0, ["rk45"], None, [1e-10])
+
+
+@pytest.mark.parametrize("fluid", ["water", "honey"])
+def test_a_sphere_released_moving_follows_the_impulsive_start_in_both_derivations(fluid: str) -> None:
+    """The modes start at g_j(0) = v0 (the jump of v inside the history integral); the transform has M v0 in its
+    numerator. Two derivations of one convention: the integrators and the exact motion must agree."""
+    system = bbo(FLUIDS[fluid], x0=0.0, v0=0.3)
+    for h, bound in ((0.01, 1e-2), (0.001, 1e-3)):  # the issue's bounds (measured 5e-4 and 1e-5 in water, 6e-3 and 2e-4 in honey)
+        out = simulate(system, Numerics(10.0, h, ("rk4", "exact"), 1e-6, 1e-9, 1001))
+        amplitude = np.max(np.abs(out["results"]["exact"]["x_m"]))
+        assert out["results"]["rk4"]["max_abs_error_m"] <= bound * amplitude
+    assert out["results"]["rk4"]["v_m_per_s"][0] == 0.3  # the state at t = 0 is the request's
+    # started at v0 itself, the modes' run misses the momentum the kernel's core takes at once: 3-10 % off in honey
+    from app import solver
+    from app.simulation.memory import integration_inputs
+
+    params, z0, _ = integration_inputs(system, 1000.0, 10.0)
+    plan = solver.plan_steps(10.0, 0.001, 1001, 1e-9)
+    wrong = solver.integrate_fixed(solver.RK4, system.dynamics, params, 0.0, 0.3, plan, 1e6, None, np.full_like(z0, 0.3))
+    assert np.max(np.abs(wrong.x - out["results"]["exact"]["x_m"])) > 30 * out["results"]["rk4"]["max_abs_error_m"]

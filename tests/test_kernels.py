@@ -29,17 +29,17 @@ plan = solver.plan_steps(h, h, 1, 1e-9)
 out = {}
 for name, law in DRAG_LAWS.items():
     s = SphereOnSpring(0.5, 0.05, 10.0, 1.412, 1261.0, x0, v0, drag_law=law)
-    params, z0 = integration_inputs(s, 1.0 / h, h)
-    run = solver.integrate_fixed(solver.EULER, s.dynamics, params, x0, v0, plan, 1e6, None, z0)
-    force, inertia = float(s.drag_force_n(v0)), s.effective_mass_kg
-    if law.has_memory:  # at 0+ every mode holds v0: the history force is beta (w_0 + sum w_j) v0, its core an inertia
+    params, z0, v_start = integration_inputs(s, 1.0 / h, h)
+    run = solver.integrate_fixed(solver.EULER, s.dynamics, params, x0, v_start, plan, 1e6, None, z0)
+    force, inertia = float(s.drag_force_n(v_start)), s.effective_mass_kg
+    if law.has_memory:  # at 0+ every mode holds the start velocity: the history force is beta (w_0 + sum w_j) v, its core an inertia
         modes, beta = HistoryModes(1.0 / h, h), basset_coefficient_kg_per_sqrt_s(s)
-        force += beta * (modes.constant_per_sqrt_s + modes.weights.sum()) * v0
+        force += beta * (modes.constant_per_sqrt_s + modes.weights.sum()) * v_start
         inertia += beta * modes.near_field_s
     model = (-10.0 * x0 - force + s.net_weight_n) / inertia
     loop = (fixed_step_memory_loop, MEMORY_LOOP_SIGNATURE) if law.has_memory else (fixed_step_loop, LOOP_SIGNATURE)
     kernel = specialise(*loop, s.dynamics)
-    out[name] = {"kernel": (run.final_v - v0) / h, "model": model, "cache_hits": sum(kernel.stats.cache_hits.values())}
+    out[name] = {"kernel": (run.final_v - v_start) / h, "model": model, "cache_hits": sum(kernel.stats.cache_hits.values())}
 print(json.dumps(out))
 """
 

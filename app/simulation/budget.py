@@ -120,13 +120,13 @@ class AdaptiveBudget:
 
         With ``kinks_m_per_s`` the run restarts wherever v crosses one (:func:`app.solver.integrate_restarted`).
         """
-        x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
+        x0 = system.initial_position_m
         per_evaluation = RESTARTED_EVALUATION_S if kinks_m_per_s else evaluation_seconds(method, system)
         allowance = max(int(self.left / per_evaluation), 0)
-        params, z0 = integration_inputs(system, adaptive_history_rate(method, system, rtol), duration_s)
+        params, z0, v_start = integration_inputs(system, adaptive_history_rate(method, system, rtol), duration_s)
         try:
             trajectory = method.integrate(
-                system.dynamics, params, x0, v0, duration_s, t, rtol, atol, allowance, self.cancel, z0, kinks_m_per_s
+                system.dynamics, params, x0, v_start, duration_s, t, rtol, atol, allowance, self.cancel, z0, kinks_m_per_s
             )
         except solver.EvaluationLimitError as exc:
             raise RefusedError(

@@ -14,6 +14,8 @@ modes up to a fastest rate ``a_top``; the part of the kernel faster than that ac
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from app import solver
@@ -44,8 +46,16 @@ def mode_count(rate_per_s: float, horizon_s: float) -> int:
     return int(HistoryModes(rate_per_s, horizon_s).rates_per_s.size)
 
 
-def integration_inputs(system: SphereOnSpring, rate_per_s: float, horizon_s: float) -> tuple[np.ndarray, np.ndarray | None]:
-    """``(params, z0)`` for the integrators: the law's memory resolved to ``rate_per_s``, or its plain parameters and None."""
+class IntegrationInputs(NamedTuple):
+    """What the integrators are given: the parameter array, the auxiliary states' start (None: none), the start velocity."""
+
+    params: np.ndarray
+    z0: np.ndarray | None
+    v0_m_per_s: float
+
+
+def integration_inputs(system: SphereOnSpring, rate_per_s: float, horizon_s: float) -> IntegrationInputs:
+    """The law's memory resolved to ``rate_per_s``, or its plain parameters (no auxiliary states, the request's v0)."""
     if not system.drag_law.has_memory:
-        return system.acceleration_parameters, None
-    return system.drag_law.memory_inputs(system, rate_per_s, horizon_s)
+        return IntegrationInputs(system.acceleration_parameters, None, system.initial_velocity_m_per_s)
+    return IntegrationInputs(*system.drag_law.memory_inputs(system, rate_per_s, horizon_s))

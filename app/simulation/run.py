@@ -339,8 +339,9 @@ def _run_fixed(
 ) -> tuple[dict[str, Any], list[str]]:
     blowup = divergence_bound(system)
     x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
-    params, z0 = integration_inputs(system, step_history_rate(numerics.time_step_s), numerics.duration_s)
-    trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v0, schedule, blowup, cancel, z0)
+    params, z0, v_start = integration_inputs(system, step_history_rate(numerics.time_step_s), numerics.duration_s)
+    trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v_start, schedule, blowup, cancel, z0)
+    trajectory.v[0] = v0  # the state at t = 0 is the request's; a law's start velocity stands for the first instant
     result = _result(system, trajectory, "fixed_step", truth, numerics.energy_terms)
     warnings = []
     if z0 is None:

@@ -224,16 +224,16 @@ def convergence(
         return truth_x[np.searchsorted(all_times, t)]
 
     blowup = divergence_bound(system)
-    x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
+    x0 = system.initial_position_m
     results: dict[str, Any] = {}
     for name in methods:
         method = solver.METHODS[name]
         rungs = []
         if isinstance(method, solver.ButcherTableau):
             for h, plan in zip(steps, plans, strict=True):
-                params, z0 = integration_inputs(system, step_history_rate(h), duration_s)
+                params, z0, v_start = integration_inputs(system, step_history_rate(h), duration_s)
                 started = time.perf_counter()
-                trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v0, plan, blowup, cancel, z0)
+                trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v_start, plan, blowup, cancel, z0)
                 elapsed = time.perf_counter() - started
                 rungs.append(_rung(trajectory, truth(plan.sample_times), elapsed) | {"time_step_s": h, "rtol": None})
             order = fitted_order(steps, [r["max_abs_error_m"] for r in rungs], amplitude, floor or 0.0)

@@ -145,7 +145,7 @@ def memory_stability_warning(
     """:func:`stability_warning` for a system with history modes (resolved to ``1/h``, so each step has its own modes)."""
 
     def stable(step: float) -> bool:
-        params, z0 = integration_inputs(system, step_history_rate(step), duration_s)
+        params, z0, _ = integration_inputs(system, step_history_rate(step), duration_s)
         assert z0 is not None
         return solver.is_stable_linear(tableau, step, solver.linear_jacobian(system.dynamics, params, z0.size))
 

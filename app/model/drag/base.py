@@ -143,8 +143,14 @@ class DragLaw(ABC):
         """Whether the integrated system carries auxiliary states (a history force) beside ``[x, v]``."""
         return self.dynamics.has_memory
 
-    def memory_inputs(self, system: SphereOnSpring, fastest_rate_per_s: float, horizon_s: float) -> tuple[np.ndarray, np.ndarray]:  # noqa: ARG002
-        """``(params, z0)`` of a law with memory, its history resolved up to ``fastest_rate_per_s`` over ``horizon_s``."""
+    def memory_inputs(
+        self, system: SphereOnSpring, fastest_rate_per_s: float, horizon_s: float  # noqa: ARG002
+    ) -> tuple[np.ndarray, np.ndarray, float]:
+        """``(params, z0, v0)`` of a law with memory, its history resolved up to ``fastest_rate_per_s`` over ``horizon_s``.
+
+        ``v0`` is the velocity the integrated run starts from [m/s] (the law may account there for what its
+        representation leaves out of the first instant).
+        """
         raise TypeError(f"{self.name} has no auxiliary states")
 
     def notes(self, system: SphereOnSpring) -> list[str]:  # noqa: ARG002
