@@ -45,6 +45,7 @@ export function indexCatalogue(data) {
     regimes: data.regimes,
     presets: data.presets,
     gravityPresets: data.gravity_presets,
+    containers: data.containers ?? [],
     /** Every field that some drag law takes beyond the common ones (e.g. a drag coefficient). */
     lawFields,
 

@@ -18,6 +18,13 @@ const catalogue = readCatalogue();
 const colors = theme();
 const results = $("results");
 const form = new ParamsForm($("params"), catalogue, { status: setStatus });
+/** The request's tank or side wall for the drawing: its kind and size [m], or null in open fluid. */
+function boundaryOf(p, cat) {
+  const container = cat.containers?.find((c) => c.name === p.container);
+  if (!container?.size_field) return null;
+  return { kind: container.name, size: p[container.size_field] };
+}
+
 const scene = new Scene($("scene"), colors);
 const figures = new Figures(document, colors);
 const player = new Player(scene, figures.all(), {
@@ -97,6 +104,7 @@ function show(data, query, text) {
     equilibrium: current.equilibrium,
     vertical,
     gravity: p.gravity_m_per_s2,
+    boundary: boundaryOf(p, catalogue),
     methods: current.methods.map((m) => ({ name: m.name, x: m.x, color: m.color, scale: !m.diverged })),
   });
 

@@ -113,14 +113,27 @@ export class Scene extends LayeredCanvas {
     const length = vertical ? height : width;
     const breadth = vertical ? width : height;
     const band = vertical ? Math.min(breadth - 120, 240) : breadth - 76;
-    const top = vertical ? Math.round((breadth - band) / 2) - 20 : 30;
-    const bottom = top + band;
-    const tankH = bottom - top;
+    let top = vertical ? Math.round((breadth - band) / 2) - 20 : 30;
+    let bottom = top + band;
+    let tankH = bottom - top;
     const wallPx = 26;
     const endPx = length - 10;
     let scale = (endPx - wallPx) / (end - minWallFace);
     let enlarged = false;
     if (2 * r * scale > 0.7 * tankH) scale = (0.7 * tankH) / (2 * r);
+    // A tank or a side wall from the request: drawn to the same scale, the view shrunk if it must be.
+    const boundary = run.boundary;
+    let sideWall = null;
+    if (boundary?.kind === "cylinder" && boundary.size > 0) {
+      if (2 * boundary.size * scale > tankH) scale = tankH / (2 * boundary.size);
+      const middle = (top + bottom) / 2;
+      top = middle - boundary.size * scale;
+      bottom = middle + boundary.size * scale;
+      tankH = bottom - top;
+    } else if (boundary?.kind === "wall" && boundary.size > 0) {
+      if (boundary.size * scale > tankH / 2) scale = tankH / 2 / boundary.size;
+      sideWall = (top + bottom) / 2 - boundary.size * scale;
+    }
     // The far end of the motion sits at the far edge; the spring's drawn length fills the rest.
     const originPx = endPx - end * scale;
     let radiusPx = r * scale;
@@ -128,10 +141,12 @@ export class Scene extends LayeredCanvas {
       radiusPx = 3;
       enlarged = true;
     }
-    this.layout = { vertical, scale, originPx, wallPxX: wallPx, endPx, length, top, bottom, cy: (top + bottom) / 2, radiusPx, tankH, xEq };
+    this.layout = { vertical, scale, originPx, wallPxX: wallPx, endPx, length, top, bottom, cy: (top + bottom) / 2, radiusPx, tankH, xEq, sideWall };
     this.note =
       (enlarged ? "The sphere is drawn larger than to scale so that it stays visible." : `Drawn to scale: 1 cm = ${(scale / 100).toPrecision(3)} px.`) +
-      (vertical ? " Vertical: the spring hangs from the ceiling and x points down." : "");
+      (vertical ? " Vertical: the spring hangs from the ceiling and x points down." : "") +
+      (boundary?.kind === "cylinder" ? " The tank's width is its diameter, to scale." : "") +
+      (boundary?.kind === "wall" ? " The side wall is drawn at its distance from the sphere's centre, to scale." : "");
     this.drawSprite(radiusPx);
   }
 
@@ -209,6 +224,15 @@ export class Scene extends LayeredCanvas {
     ctx.lineTo(tankRight, L.bottom);
     ctx.lineTo(tankRight, L.top);
     ctx.stroke();
+    if (L.sideWall !== null) {
+      ctx.fillStyle = "#c9ced8";
+      ctx.fillRect(tankLeft, L.sideWall - 6, tankRight - tankLeft, 6);
+      ctx.strokeStyle = "#5f6b7e";
+      ctx.beginPath();
+      ctx.moveTo(tankLeft, L.sideWall);
+      ctx.lineTo(tankRight, L.sideWall);
+      ctx.stroke();
+    }
 
     // Wall (a ceiling when vertical) with hatching.
     ctx.fillStyle = "#c9ced8";
