@@ -119,7 +119,7 @@ def test_the_kernels_modes_reproduce_one_over_sqrt_u(rate: float, horizon: float
 def test_fixed_step_methods_follow_the_exact_motion(fluid: str) -> None:
     system = bbo(FLUIDS[fluid])
     first_order = []
-    for h, rk4_bound in ((0.01, 1e-3), (0.001, 1e-4)):  # the 1e-2 and 1e-3, with room to spare (measured 5e-5, 4e-6)
+    for h, rk4_bound in ((0.01, 1e-3), (0.001, 1e-4)):  # the 1e-2 and 1e-3, with room to spare (measured up to 5e-4 and 1.4e-5)
         out = simulate(system, Numerics(10.0, h, ("rk4", "semi_implicit_euler", "exact"), 1e-6, 1e-9, 2001))
         amplitude = np.max(np.abs(out["results"]["exact"]["x_m"]))
         assert out["results"]["rk4"]["max_abs_error_m"] <= rk4_bound * amplitude
