@@ -93,9 +93,16 @@ def test_added_mass_is_the_potential_flows_and_the_regime_comes_from_the_pole_pa
         residual = osc.inertia_kg * z**4 + osc.history_kg_per_sqrt_s * z**3 + osc.damping_kg_per_s * z**2 + osc.stiffness_n_per_m
         assert abs(residual) <= 1e-10 * osc.stiffness_n_per_m
         assert s.damping_ratio == pytest.approx(-pole.real / abs(pole), rel=1e-12)
-        assert s.damped_angular_frequency_rad_per_s == pytest.approx(abs(pole.imag), rel=1e-12)
+        # Stokes drag would overdamp this sphere (zeta 3.7); the pair (zeta 0.98) decays before a cycle: overdamped
+        assert s.damping_ratio > 0.9
+        assert s.regime.value == "overdamped"
+        assert s.damped_angular_frequency_rad_per_s is None
     out = simulate(bbo((1.412, 1261.0), 0.01, 0.01, 0.1), Numerics(10.0, 0.01, ("exact",), 1e-6, 1e-9, 101))
     assert any("creeps back" in w and "t^(-3/2)" in w for w in out["warnings"])
+    oscillating = bbo(FLUIDS["glycerin"])  # the default sphere: pair zeta 0.45
+    pole = oscillating.eigenvalues_per_s[0]
+    assert oscillating.regime.value == "underdamped"
+    assert oscillating.damped_angular_frequency_rad_per_s == pytest.approx(abs(pole.imag), rel=1e-12)
 
 
 def test_the_default_sphere_in_water_oscillates_at_the_pairs_frequency() -> None:
@@ -109,10 +116,12 @@ def test_the_default_sphere_in_water_oscillates_at_the_pairs_frequency() -> None
 @pytest.mark.parametrize(("rate", "horizon"), [(1e2, 10.0), (1e3, 10.0), (1e5, 100.0), (10.0, 1.0)])
 def test_the_kernels_modes_reproduce_one_over_sqrt_u(rate: float, horizon: float) -> None:
     modes = HistoryModes(rate, horizon)
-    u = np.geomspace(10.0 / rate, horizon, 4000)
+    top = modes.top_rate_per_s  # the rate asked for, at least 1 / horizon
+    assert top >= rate
+    u = np.geomspace(10.0 / top, horizon, 4000)
     assert np.max(np.abs(modes.kernel(u) * np.sqrt(u) - 1.0)) < 7e-5
-    # the core left out is the integral of what the modes miss near u = 0: about (2/sqrt(pi)) a_top^(-1/2)
-    assert modes.near_field_s == pytest.approx(2 / math.sqrt(math.pi) / math.sqrt(rate), rel=0.5)
+    # the core left out is the integral of what the modes miss near u = 0: about (2/sqrt(pi)) a_top^(-1/2), never negative
+    assert modes.near_field_s == pytest.approx(2 / math.sqrt(math.pi) / math.sqrt(top), rel=0.5)
 
 
 @pytest.mark.parametrize("fluid", list(FLUIDS))
@@ -229,3 +238,31 @@ def test_a_sphere_released_moving_follows_the_impulsive_start_in_both_derivation
     plan = solver.plan_steps(10.0, 0.001, 1001, 1e-9)
     wrong = solver.integrate_fixed(solver.RK4, system.dynamics, params, 0.0, 0.3, plan, 1e6, None, np.full_like(z0, 0.3))
     assert np.max(np.abs(wrong.x - out["results"]["exact"]["x_m"])) > 30 * out["results"]["rk4"]["max_abs_error_m"]
+
+
+def test_a_step_longer_than_the_run_keeps_the_history_inertia_positive() -> None:
+    """time_step_s above duration_s: the plan's step is the run, and the modes still reach far below it."""
+    out = simulate(bbo(FLUIDS["honey"]), Numerics(0.001, 10.0, ("rk4", "exact"), 1e-6, 1e-9, 11))
+    exact, rk4 = out["results"]["exact"], out["results"]["rk4"]
+    assert np.sign(rk4["final"]["v_m_per_s"]) == np.sign(exact["final"]["v_m_per_s"])
+    assert rk4["final_abs_error_m"] < 0.05 * abs(0.1 - exact["final"]["x_m"])  # one step through the start: a few per cent
+
+
+@pytest.mark.parametrize(
+    ("m", "r", "k", "eta", "rho"),
+    [
+        (0.5, 0.05, 10.0, 1e6, 1000.0),  # bitumen-like: the slow mode lies on the cut
+        (1.7e-4, 1.1e-5, 2e-4, 1.8, 0.011),  # Stokes zeta about 1 with a weak history force
+        (1.18e-6, 4.77e-5, 0.0389, 3.26, 8.35),
+    ],
+)
+def test_overdamped_and_near_critical_systems_match_mpmath(m: float, r: float, k: float, eta: float, rho: float) -> None:
+    """Systems whose roots lie on or near the cut, or nearly coincide: the closed form keeps its accuracy."""
+    system = bbo((eta, rho), m, r, k)
+    osc = system.drag_state.model
+    times = np.array([0.01, 0.3, 3.0])
+    y, _ = osc.motion(times, 0.1, 0.0)
+    f = transform(osc, 0.1, 0.0)
+    with mpmath.workdps(30):
+        for t, ours in zip(times, y, strict=True):
+            assert abs(ours - float(mpmath.invertlaplace(f, t, method="dehoog"))) <= 1e-10 * 0.1

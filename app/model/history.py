@@ -25,6 +25,7 @@ import numpy as np
 MODE_SPACING = 0.7  # trapezoid spacing in ln a: kernel error below 7e-5 relative on [10/a_top, T] (tests/test_history.py)
 LOWEST_RATE_PER_HORIZON = 1e-4  # a_min = 1e-4 / T: e^(-a_min T) differs from 1 by 1e-4 of a term already ~1e-2 of the kernel
 NEAR_FIELD_HORIZONS = 30.0  # the core's integral runs to 30 / a_top, where the modes reproduce the kernel to 1e-12 of its integral
+MIN_TOP_RATE_HORIZONS = 1.0  # a_top >= 1 / T: the modes still span four decades below it (a slower a_top left none, and a negative core)
 KERNEL_CHECK_FROM = 10.0  # the stated accuracy holds from u = 10 / a_top on (below, the near field stands for the kernel)
 
 
@@ -36,9 +37,14 @@ class HistoryModes:
     horizon_s: float
     spacing: float = MODE_SPACING
 
+    @property
+    def top_rate_per_s(self) -> float:
+        """``a_top`` [1/s]: the rate asked for, but at least :data:`MIN_TOP_RATE_HORIZONS` over the horizon."""
+        return max(self.fastest_rate_per_s, MIN_TOP_RATE_HORIZONS / self.horizon_s)
+
     @cached_property
     def _nodes(self) -> tuple[np.ndarray, np.ndarray, float]:
-        top = math.log(self.fastest_rate_per_s) - 0.5 * self.spacing
+        top = math.log(self.top_rate_per_s) - 0.5 * self.spacing
         bottom = math.log(LOWEST_RATE_PER_HORIZON / self.horizon_s)
         count = max(1, math.ceil((top - bottom) / self.spacing))
         s = top - self.spacing * np.arange(count)
@@ -72,7 +78,7 @@ class HistoryModes:
 
         A history force ``beta int K(t-s) dv(s)`` gains ``beta * near_field_s * v'(t)``: an added inertia.
         """
-        horizon = NEAR_FIELD_HORIZONS / self.fastest_rate_per_s
+        horizon = NEAR_FIELD_HORIZONS / self.top_rate_per_s
         a = self.rates_per_s
         modes = float(np.sum(self.weights * -np.expm1(-a * horizon) / a))
-        return 2.0 * math.sqrt(horizon) - self.constant_per_sqrt_s * horizon - modes
+        return max(2.0 * math.sqrt(horizon) - self.constant_per_sqrt_s * horizon - modes, 0.0)

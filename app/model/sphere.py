@@ -240,7 +240,9 @@ class SphereOnSpring:
 
     @property
     def regime(self) -> Regime:
-        """Undamped, under-, critically or overdamped, with a relative tolerance on zeta = 1."""
+        """Undamped, under-, critically or overdamped, with a relative tolerance on zeta = 1 (or the law's own verdict)."""
+        if self.drag_state.oscillates is False:
+            return Regime.OVERDAMPED
         return Regime.of(self.damping_ratio)
 
     @property

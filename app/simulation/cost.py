@@ -34,8 +34,8 @@ DENSE_SAMPLE_NS = 80.0  # one output time of a compiled pair's dense output (DOP
 SAMPLE_VALUE_NS = 40.0  # one number of one output array: computed (energies) and written as JSON
 EXACT_SAMPLE_NS = 60.0  # one sample of the closed form
 PEAK_SEARCH_S = 50e-6  # the closed form's peak speed
-OWN_EXACT_S = 10e-3  # a law's own exact solution: roots, branch-cut quadrature, peak search (Basset: measured 3-8 ms)
-OWN_EXACT_SAMPLE_NS = 15_000.0  # ... and one sample of it (Basset: 550-830 quadrature nodes, measured 7-15 us)
+OWN_EXACT_S = 10e-3  # a law's own exact solution: its roots in 40 digits (Basset: measured 2.3-4.7 ms)
+OWN_EXACT_SAMPLE_NS = 2_000.0  # ... and one sample of it (Basset: four Faddeeva functions, measured 0.5 us)
 STABILITY_ANALYSIS_S = 0.5e-3  # the exact stability verdict and largest stable step of one fixed-step method
 REQUEST_OVERHEAD_S = 1e-3  # validation, the derived quantities, the warnings, a thread hop
 MIN_ADAPTIVE_STEPS = 20  # an error-controlled run takes a few steps whatever the problem
@@ -44,6 +44,7 @@ DECAY_EFOLDS_MARGIN = 1.0  # e-folds beyond the one that takes the motion below 
 REFERENCE_DENSE_SAMPLES = 4001  # the reference's own dense samples, for the peak speed (see run.REFERENCE_SPEED_SAMPLES)
 MODE_STAGE_NS = 1.5  # one history mode in one stage of a fixed-step loop (measured 1.0-1.3 ns)
 MEMORY_EVALUATION_S = 12e-6  # one SciPy right-hand side of a system with history modes (measured 7-16 us, 25-33 modes)
+MEMORY_STEPS_PER_MODE = 15.0  # accepted steps an error-controlled run spends per history mode at the start (measured 11-15)
 MEMORY_IMPLICIT_STEP_FACTOR = 4.0  # SciPy's stiff steps on [x, v, z] against [x, v] (measured 2.2x radau, bdf; 4x lsoda)
 RESTARTED_EVALUATION_S = 12e-6  # one evaluation of a reference restarted at kinks: SciPy's DOP853, Python-level (measured 11-12 us)
 RESTART_EVALUATIONS = 40  # a restart's own evaluations: the event's root, the new first step (measured 20-35)
@@ -112,6 +113,8 @@ def adaptive_steps(method: solver.AdaptiveMethod, system: SphereOnSpring, durati
         accuracy += rest * 2.0 * math.pi / (method.decayed_step_scale * rtol**method.decayed_step_exponent)
     if system.drag_law.nonsmooth_speeds_m_per_s(system):
         accuracy *= NONSMOOTH_FACTOR
+    if system.drag_law.has_memory:  # every decade of the history's rates has its own transient to follow
+        accuracy = max(accuracy, MEMORY_STEPS_PER_MODE * mode_count(adaptive_history_rate(method, system, rtol), duration_s))
     stability = 0.0
     if method.real_stability_limit is not None:  # the step stays below limit / |lambda|, |lambda| = w0 for an oscillation
         s, d = linearized(system, 0.0)
@@ -167,11 +170,12 @@ def reference_seconds(
     return SAFETY * evaluations * RESTARTED_EVALUATION_S * (MEMORY_IMPLICIT_STEP_FACTOR if method.implicit else 1.0)
 
 
-def exact_seconds(system: SphereOnSpring, n_samples: int) -> float:
+def exact_seconds(system: SphereOnSpring, n_samples: int, duration_s: float) -> float:
     """CPU seconds of the closed form on ``n_samples`` times and its peak speed (a law's own exact solution costs more)."""
     if system.drag_law.classical_closed_form:
         return PEAK_SEARCH_S + n_samples * EXACT_SAMPLE_NS * NS
-    return SAFETY * (OWN_EXACT_S + OWN_EXACT_SAMPLE_NS * NS * n_samples)
+    samples = n_samples + system.drag_law.peak_search_samples(system, duration_s)
+    return SAFETY * (OWN_EXACT_S + OWN_EXACT_SAMPLE_NS * NS * samples)
 
 
 def simulation_cost(
@@ -191,8 +195,8 @@ def simulation_cost(
     cost = CostEstimate()
     cost.add("overhead", REQUEST_OVERHEAD_S, "methods")
     if system.has_exact_solution:
-        cost.add(EXACT, exact_seconds(system, n_samples), "max_points")
-    else:
+        cost.add(EXACT, exact_seconds(system, n_samples, duration_s), "max_points")
+    if not system.has_exact_solution or REFERENCE in methods:  # the reference runs when it is the truth or is asked for
         samples = n_samples + REFERENCE_DENSE_SAMPLES
         cost.add(REFERENCE, reference_seconds(system, duration_s, samples, reference_method, restarted), "duration_s")
     for name in methods:

@@ -6,7 +6,8 @@ modes up to a fastest rate ``a_top``; the part of the kernel faster than that ac
 
 * fixed steps: ``a_top = 1/h``, the fastest memory a step can follow (``h a_top`` = 1 keeps every mode
   inside the stability region of every tableau here); the run's error falls about as ``h``;
-* error-controlled implicit methods: :data:`MAX_HISTORY_RATE_PER_S`, which costs them little;
+* error-controlled implicit methods: at least :data:`MAX_HISTORY_RATE_PER_S`, and the explicit pairs' rate
+  where a stiff spring asks for more; more modes cost them little;
 * explicit pairs: ``a_top = w (C / rtol)^(2/3)``, where the measured error of the split,
   ``0.073 (a_top / w)^(-3/2)`` of the amplitude, is ten times below rtol; the mode makes them stiff, and
   the stiffness check refuses what would cost too much.
@@ -25,6 +26,7 @@ from app.model.sphere import SphereOnSpring
 STEP_HISTORY_RATE = 1.0  # a_top h for fixed steps
 ADAPTIVE_HISTORY_CONSTANT = 7.3e-3  # C of a_top = w (C/rtol)^(2/3): the split's error 0.073 (a_top/w)^-1.5, 10x below rtol
 MAX_HISTORY_RATE_PER_S = 1e5  # past this the kernel's own error (about 2e-6 of the amplitude, measured) governs
+HIGHEST_HISTORY_RATE_PER_S = 1e9  # a stiff solver's modes stop here (about 40 of them): beyond any spring the bounds allow
 MIN_HISTORY_RATE_PER_S = 1e-6  # a rate for a system with no time scale at all (an undamped, unsprung case)
 
 
@@ -35,10 +37,11 @@ def step_history_rate(h: float) -> float:
 
 def adaptive_history_rate(method: solver.AdaptiveMethod, system: SphereOnSpring, rtol: float) -> float:
     """``a_top`` [1/s] of an error-controlled run at ``rtol``: the cap for stiff solvers, from rtol for explicit pairs."""
-    if method.real_stability_limit is None:
-        return MAX_HISTORY_RATE_PER_S
     w = max(abs(system.eigenvalues_per_s[0]), system.natural_angular_frequency_rad_per_s, MIN_HISTORY_RATE_PER_S)
-    return float(min(w * (ADAPTIVE_HISTORY_CONSTANT / rtol) ** (2.0 / 3.0), MAX_HISTORY_RATE_PER_S))
+    accurate = w * (ADAPTIVE_HISTORY_CONSTANT / rtol) ** (2.0 / 3.0)
+    if method.real_stability_limit is None:  # a stiff solver: the cap, or more where a stiff spring needs it
+        return float(min(max(accurate, MAX_HISTORY_RATE_PER_S), HIGHEST_HISTORY_RATE_PER_S))
+    return float(min(accurate, MAX_HISTORY_RATE_PER_S))
 
 
 def mode_count(rate_per_s: float, horizon_s: float) -> int:

@@ -301,7 +301,7 @@ def run_cost(system: SphereOnSpring, numerics: Numerics, limits: WorkLimits) -> 
         system,
         numerics.methods,
         schedule.n_steps,
-        numerics.time_step_s,
+        min(schedule.h, numerics.duration_s),
         schedule.n_samples,
         numerics.duration_s,
         numerics.rtol,
@@ -339,7 +339,8 @@ def _run_fixed(
 ) -> tuple[dict[str, Any], list[str]]:
     blowup = divergence_bound(system)
     x0, v0 = system.initial_position_m, system.initial_velocity_m_per_s
-    params, z0, v_start = integration_inputs(system, step_history_rate(numerics.time_step_s), numerics.duration_s)
+    step = min(schedule.h, numerics.duration_s)  # a step asked for beyond the run is the run
+    params, z0, v_start = integration_inputs(system, step_history_rate(step), numerics.duration_s)
     trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v_start, schedule, blowup, cancel, z0)
     trajectory.v[0] = v0  # the state at t = 0 is the request's; a law's start velocity stands for the first instant
     result = _result(system, trajectory, "fixed_step", truth, numerics.energy_terms)
@@ -347,7 +348,7 @@ def _run_fixed(
     if z0 is None:
         unstable, largest = stability_warning(method, system, numerics.time_step_s, *sd)
     else:
-        unstable, largest = memory_stability_warning(method, system, numerics.time_step_s, numerics.duration_s)
+        unstable, largest = memory_stability_warning(method, system, step, numerics.duration_s)
     result["largest_stable_time_step_s"] = largest
     if unstable:
         warnings.append(unstable)

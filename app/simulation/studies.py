@@ -231,7 +231,7 @@ def convergence(
         rungs = []
         if isinstance(method, solver.ButcherTableau):
             for h, plan in zip(steps, plans, strict=True):
-                params, z0, v_start = integration_inputs(system, step_history_rate(h), duration_s)
+                params, z0, v_start = integration_inputs(system, step_history_rate(min(plan.h, duration_s)), duration_s)
                 started = time.perf_counter()
                 trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v_start, plan, blowup, cancel, z0)
                 elapsed = time.perf_counter() - started
@@ -296,7 +296,8 @@ def compare_fluids_cost(
         steps = int(needed[~too_stiff].sum())
         cost.add("rk4 batch", fixed_step_seconds(solver.RK4, template, steps, duration_s / max(steps, 1), duration_s), "duration_s")
     elif not template.drag_law.classical_closed_form:
-        cost.add(EXACT, len(fluids) * exact_seconds(template, 1), "fluids")
+        systems = [dataclasses.replace(template, viscosity_pa_s=eta, fluid_density_kg_m3=rho) for _, eta, rho in fluids]
+        cost.add(EXACT, sum(exact_seconds(system, 1, duration_s) for system in systems), "fluids")
     check_cost(cost, limits, {"duration_s": "shorten duration_s", "fluids": "compare fewer fluids"})
     return cost
 

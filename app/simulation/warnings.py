@@ -158,7 +158,7 @@ def memory_stability_warning(
                 f"each step. A step of {g(smaller)} s is stable.",
                 smaller,
             )
-    return f"{tableau.name} is unstable at every step tried for this system and its history modes; use rk4 or an implicit method.", None
+    return f"{tableau.name} is unstable at every step tried for this system and its history modes; use an implicit method.", None
 
 
 def accuracy_warning(name: str, order: int, max_error: float, amplitude: float, h: float) -> str | None:

@@ -49,6 +49,8 @@ class LawState:
     """The dominant pair of the motion's characteristic roots where the law's own differ from ``m_eff s^2 + c s + k``."""
     model: Any = None
     """The law's own solver of the exact motion for this system (built once per system), if it has one."""
+    oscillates: bool | None = None
+    """The law's own verdict on whether the motion oscillates where its poles say more than zeta (None: zeta decides)."""
 
 
 def number(value: float) -> str:
@@ -144,7 +146,10 @@ class DragLaw(ABC):
         return self.dynamics.has_memory
 
     def memory_inputs(
-        self, system: SphereOnSpring, fastest_rate_per_s: float, horizon_s: float  # noqa: ARG002
+        self,
+        system: SphereOnSpring,  # noqa: ARG002
+        fastest_rate_per_s: float,  # noqa: ARG002
+        horizon_s: float,  # noqa: ARG002
     ) -> tuple[np.ndarray, np.ndarray, float]:
         """``(params, z0, v0)`` of a law with memory, its history resolved up to ``fastest_rate_per_s`` over ``horizon_s``.
 
@@ -174,6 +179,10 @@ class DragLaw(ABC):
             system.natural_angular_frequency_rad_per_s,
         )
         return x + x_eq, v
+
+    def peak_search_samples(self, system: SphereOnSpring, duration_s: float) -> int:  # noqa: ARG002
+        """Samples of its own exact motion a law evaluates to find the peak speed (0: found in closed form)."""
+        return 0
 
     def peak_speed_m_per_s(self, system: SphereOnSpring, duration_s: float) -> float:
         """Largest ``|v(t)|`` of the exact motion over ``[0, duration_s]``: the damped oscillator's, found in closed form."""

@@ -38,7 +38,9 @@ P_MODES = 3  # then beta w_j / (M + m_near) [s^(-3/2)] for each mode, then the m
 PEAK_SAMPLES = 4001  # samples of the exact speed searched for its peak (at least, and PEAK_SAMPLES_PER_PERIOD a period)
 PEAK_SAMPLES_PER_PERIOD = 64  # the speed's maximum between samples lies within (pi/64)^2/2 = 0.12 % of the sampled one
 MAX_PEAK_SAMPLES = 100_001  # a bound on that search (a fast spring over a long run)
-CREEPING_DAMPING_RATIO = 0.9  # above this the pole pair's period exceeds seven of its decay times: no visible oscillation
+# A pole pair with zeta = -Re s/|s| at or above 0.9 turns through one cycle only after 13 of its decay times: it is
+# gone before it oscillates, and the motion creeps back. Stokes drag's critical damping gives the pair zeta 0.77-0.96.
+CREEPING_DAMPING_RATIO = 0.9
 
 
 def history_acceleration(t, x, v, z, p):  # noqa: ANN001, ANN201, ARG001
@@ -105,7 +107,8 @@ class UnsteadyStokes(DragLaw):
             return LawState(damping_kg_per_s=exact.damping_kg_per_s, added_mass_kg=0.5 * system.displaced_mass_kg)
         pair = exact.dominant_pair
         rho = system.fluid_density_kg_m3
-        w = None if pair is None else abs(pair.imag)
+        oscillates = pair is not None and -pair.real / abs(pair) < CREEPING_DAMPING_RATIO
+        w = abs(pair.imag) if oscillates and pair is not None else None
         delta = None if rho <= 0.0 or not w else math.sqrt(2.0 * system.viscosity_pa_s / (rho * w))
         return LawState(
             damping_kg_per_s=exact.damping_kg_per_s,
@@ -117,6 +120,7 @@ class UnsteadyStokes(DragLaw):
             },
             poles_per_s=None if pair is None else (pair, pair.conjugate()),
             model=exact,
+            oscillates=oscillates,
         )
 
     def drag_parameters(self, system: SphereOnSpring) -> tuple[float, ...]:
@@ -158,18 +162,25 @@ class UnsteadyStokes(DragLaw):
         """Largest ``|v|`` of the exact motion, searched on a grid of at least 64 samples a period of the pole pair."""
         if system.drag_state.model is None:
             return super().peak_speed_m_per_s(system, duration_s)
-        w = system.damped_angular_frequency_rad_per_s or system.natural_angular_frequency_rad_per_s
-        count = min(max(PEAK_SAMPLES, math.ceil(duration_s * w / (2.0 * math.pi) * PEAK_SAMPLES_PER_PERIOD)), MAX_PEAK_SAMPLES)
+        count = self.peak_search_samples(system, duration_s)
         y0 = system.initial_position_m - system.equilibrium_position_m
         return float(system.drag_state.model.peak_speed(duration_s, y0, system.initial_velocity_m_per_s, count))
 
+    def peak_search_samples(self, system: SphereOnSpring, duration_s: float) -> int:
+        """At least :data:`PEAK_SAMPLES`, and :data:`PEAK_SAMPLES_PER_PERIOD` a period of the pole pair (or of ``sqrt(k/M)``)."""
+        if system.drag_state.model is None:
+            return 0
+        w = max(abs(system.eigenvalues_per_s[0]), system.natural_angular_frequency_rad_per_s)
+        return min(max(PEAK_SAMPLES, math.ceil(duration_s * w / (2.0 * math.pi) * PEAK_SAMPLES_PER_PERIOD)), MAX_PEAK_SAMPLES)
+
     def notes(self, system: SphereOnSpring) -> list[str]:
         """Where the pole pair barely oscillates, what the motion does instead."""
-        if system.drag_state.model is None or system.damping_ratio <= CREEPING_DAMPING_RATIO:
+        if system.drag_state.model is None or system.drag_state.oscillates:
             return []
         return [
-            f"With the history force the motion's pole pair has zeta = {system.damping_ratio:.3g}: it barely oscillates, and "
-            "x(t) creeps back; the history's t^(-3/2) tail outlasts the pair, so x(t) may cross equilibrium only late, if at all."
+            f"With the history force the motion's pole pair has zeta = {system.damping_ratio:.3g}: it decays before it turns "
+            "through a cycle, so the motion counts as overdamped and x(t) creeps back; the history's t^(-3/2) tail outlasts "
+            "the pair, so x(t) may cross equilibrium only late, if at all."
         ]
 
     def applies(self, system: SphereOnSpring, max_reynolds: float) -> bool:
