@@ -68,6 +68,20 @@ QUERIES = [
     {"fluid": "olive_oil", "drag": "unsteady_stokes", "methods": "rk4,rk45,exact", "max_points": 10000, "duration_s": 20},
     {"mass_kg": 1e-5, "radius_m": 1e-3, "spring_constant_n_per_m": 1.0, "fluid": "honey", "methods": "rk45,radau", "duration_s": 100},
     {"fluid": "air", "methods": "euler,rk4,exact", "energy_terms": "true", "max_points": 10000, "duration_s": 200, "time_step_s": 1e-3},
+    # a heavily overdamped run decays into subnormal numbers unless the loop flushes them: 8.5 s of CPU, estimated 0.35
+    {
+        "fluid": "custom",
+        "viscosity_pa_s": 113.0,
+        "density_kg_m3": 0.0,
+        "mass_kg": 0.0366,
+        "radius_m": 3.4e-5,
+        "spring_constant_n_per_m": 0.769,
+        "initial_velocity_m_per_s": 1.0,
+        "methods": "rk4",
+        "time_step_s": 1e-3,
+        "duration_s": 1e4,
+        "max_points": 10,
+    },
 ]
 
 

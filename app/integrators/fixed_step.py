@@ -12,12 +12,25 @@ import math
 from dataclasses import dataclass
 from functools import cached_property
 
+import numba as nb
 import numpy as np
 from numba import types
 
 from app.integrators.base import Trajectory
 from app.integrators.compiled import ACCELERATION, AUXILIARY, Dynamics, specialise
 from app.integrators.tableau import ButcherTableau
+
+# A decaying state's magnitude below this is set to zero, every CANCEL_CHECK_STEPS steps: far below any physical length
+# or speed (the Planck length is 1e-35 m), and far enough above the subnormal numbers (below 1e-308, whose arithmetic is
+# about 30x slower) that a decaying state does not reach them between two checks.
+NEGLIGIBLE_STATE = 1e-250
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def negligible_to_zero(value: float) -> float:
+    """``value``, or 0 where its magnitude is below :data:`NEGLIGIBLE_STATE` (a decayed state, before it turns subnormal)."""
+    return 0.0 if abs(value) < NEGLIGIBLE_STATE else value
+
 
 BATCH_LAST_STEP_REL_TOL = 1e-12  # a final partial step shorter than this fraction of h is rounding, not a step
 CANCEL_CHECK_STEPS = 4096  # steps between looks at the cancel flag: about 0.1 ms of rk4, one cache line read
@@ -113,8 +126,11 @@ def fixed_step_loop(params, x0, v0, h, n_full, h_last, stride, blowup, a, b, b_p
     out_x[0] = x
     out_v[0] = v
     for n in range(n_steps):
-        if n % CANCEL_CHECK_STEPS == 0 and cancel[0]:
-            return x, v, -1
+        if n % CANCEL_CHECK_STEPS == 0:
+            if cancel[0]:
+                return x, v, -1
+            x = negligible_to_zero(x)
+            v = negligible_to_zero(v)
         t = n * h
         step = h if n < n_full else h_last
         for i in range(s):
@@ -179,8 +195,13 @@ def fixed_step_memory_loop(params, x0, v0, z0, h, n_full, h_last, stride, blowup
     out_x[0] = x
     out_v[0] = v
     for n in range(n_steps):
-        if n % CANCEL_CHECK_STEPS == 0 and cancel[0]:
-            return x, v, -1
+        if n % CANCEL_CHECK_STEPS == 0:
+            if cancel[0]:
+                return x, v, -1
+            x = negligible_to_zero(x)
+            v = negligible_to_zero(v)
+            for q in range(m):
+                z[q] = negligible_to_zero(z[q])
         t = n * h
         step = h if n < n_full else h_last
         for i in range(s):
@@ -250,6 +271,9 @@ def fixed_step_batch(params, x0, v0, t_end, h, blowup, a, b, b_pos, c, evaluated
         peak = abs(v)
         diverged = 0.0
         for n in range(n_steps):
+            if n % CANCEL_CHECK_STEPS == 0:
+                x = negligible_to_zero(x)
+                v = negligible_to_zero(v)
             t = n * step_full
             step = step_full if n < n_full else last
             for i in range(s):
