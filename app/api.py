@@ -19,6 +19,7 @@ from fastapi.templating import Jinja2Templates
 from app import __version__
 from app.model.fluids import Fluid
 from app.simulation.methods import method_names
+from app.web import bounds
 from app.web.catalogue import CatalogueBody, CatalogueCache
 from app.web.errors import BusyBody, ErrorBody
 from app.web.metrics import CONTENT_TYPE as METRICS_CONTENT_TYPE
@@ -30,6 +31,7 @@ from app.web.runs import (
     compare_fluids_job,
     convergence_job,
     critical_damping_response,
+    fluid_at,
     simulation_job,
     simulation_outcome,
 )
@@ -145,8 +147,8 @@ async def critical_damping(body: CriticalDampingRequest, fluids: Fluids) -> Resp
 
 @router.get("/fluids", response_model=list[Fluid], responses=_RATE_LIMITED, tags=["fluids"])
 async def list_fluids(fluids: Fluids) -> Response:
-    """Every fluid in the table, with viscosity, density, temperature and source."""
-    return FastJSONResponse([fluid.model_dump() for fluid in fluids.values()])
+    """Every fluid in the table, with viscosity, density, temperature and source, its property model and that model's range."""
+    return FastJSONResponse([fluid.at().model_dump() for fluid in fluids.values()])
 
 
 _NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": FluidNotFound}}
@@ -154,15 +156,25 @@ _NOT_FOUND: dict[int | str, dict[str, Any]] = {404: {"model": FluidNotFound}}
 
 @router.get("/fluids/{fluid_id}", response_model=Fluid, responses=_NOT_FOUND | _RATE_LIMITED, tags=["fluids"])
 async def get_fluid(
-    fluid_id: Annotated[str, Path(examples=["glycerin"], description="A fluid id from `/fluids`.")], fluids: Fluids
+    fluid_id: Annotated[str, Path(examples=["glycerin"], description="A fluid id from `/fluids`.")],
+    fluids: Fluids,
+    temperature_c: Annotated[
+        float | None,
+        Query(
+            ge=-273.15,
+            le=bounds.TEMPERATURE_MAX_C,
+            description="The fluid at this temperature [deg C], from its property model; absent, the table's own.",
+        ),
+    ] = None,
 ) -> Response:
-    """One fluid by id; an unknown id answers 404 with the valid ids."""
+    """One fluid by id, at a temperature if asked; an unknown id answers 404 with the valid ids, a temperature
+    outside the fluid's model 422 with its range."""
     fluid = fluids.get(fluid_id)
     if fluid is None:
         return FastJSONResponse(
             {"detail": "unknown fluid id; the valid ids are listed at GET /fluids", "valid_ids": list(fluids)}, status_code=404
         )
-    return FastJSONResponse(fluid.model_dump())
+    return FastJSONResponse(fluid_at(fluid, temperature_c).model_dump())
 
 
 @router.get("/catalogue", response_model=CatalogueBody, responses=_RATE_LIMITED, tags=["service"])

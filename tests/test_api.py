@@ -218,8 +218,9 @@ def test_unknown_fluid_is_404_with_valid_ids(client) -> None:
 def test_fluids_listing_and_lookup(client) -> None:
     fluids = strict_json(client.get("/fluids").text)
     assert [f["id"] for f in fluids] == list(TABLE)
-    assert {"id", "name", "viscosity_pa_s", "density_kg_m3", "temperature_c", "source", "notes"} == set(fluids[0])
-    assert strict_json(client.get("/fluids/glycerin").text) == TABLE["glycerin"].model_dump()
+    assert {"id", "name", "viscosity_pa_s", "density_kg_m3", "temperature_c", "source", "notes"} <= set(fluids[0])
+    assert {"model", "reference_temperature_c", "temperature_range_c", "model_source"} <= set(fluids[0])
+    assert strict_json(client.get("/fluids/glycerin").text) == TABLE["glycerin"].at().model_dump(mode="json")
 
 
 def test_health_and_docs(client) -> None:

@@ -135,9 +135,13 @@ def _refusal_kind(item: dict[str, Any], case: Any = None) -> str | None:
             return "integral_float"
     if kind == "work_limit":
         return "work_limit"
+    if kind == "out_of_range":
+        return "out_of_range"
     if kind == "unavailable":
         return "unavailable"
     if kind == "value_error" and field in ("viscosity_pa_s", "density_kg_m3") and ("not both" in msg or "needs" in msg):
+        return "fluid_conflict"
+    if kind == "value_error" and field == "temperature_c" and "custom fluid" in msg:
         return "fluid_conflict"
     sizes = {c.size_field for c in CONTAINERS.values() if c.size_field}
     if kind == "value_error" and field in sizes and ("container=" in msg or "must exceed radius_m" in msg):
@@ -186,6 +190,12 @@ KNOWN_FAILURES = (
         "ST202",
         "a container's size without its container, a container without its size, or a size inside the sphere: valid, yet 422",
         _rejected_valid("container_conflict"),
+    ),
+    Known(
+        "FZ-14",
+        "ST202",
+        "a temperature outside the fluid's property model (each fluid has its own range): valid, yet 422 out_of_range",
+        _rejected_valid("out_of_range"),
     ),
     Known(
         "FZ-11",
@@ -250,6 +260,7 @@ def _repair(values: dict[str, Any]) -> None:
     elif fluid == CUSTOM_FLUID or custom != (None, None):
         values["viscosity_pa_s"] = 1e-3 if custom[0] is None else custom[0]
         values["density_kg_m3"] = 1e3 if custom[1] is None else custom[1]
+    values.pop("temperature_c", None)  # FZ-14: each fluid's model has its own range, which the schema cannot state
     chosen = CONTAINERS.get(values.get("container", "none"))
     for container in CONTAINERS.values():
         if container.size_field and (chosen is None or container.size_field != chosen.size_field):
@@ -424,6 +435,11 @@ def replay_fz9() -> None:
     _solved("GET", "/simulate", {"fluid": "custom", "viscosity_pa_s": 1e-310, "density_kg_m3": 1000.0, "methods": ["rk4"], "max_points": 4})
 
 
+def replay_fz14() -> None:
+    _agree("GET", "/simulate", {"fluid": "water", "temperature_c": 150.0, "max_points": 4})
+    _agree("GET", "/simulate", {"fluid": "glycerin", "temperature_c": 25.0, "max_points": 4})
+
+
 def replay_fz13() -> None:
     """A subnormal spring mass left the exact-fundamental root search without a sign change: 500."""
     _solved("POST", "/simulate", {"spring_mass_kg": 5e-324, "methods": ["rk4"], "max_points": 4})
@@ -435,6 +451,10 @@ OPEN = {
     "FZ-3": (replay_fz3, "FZ-3: work limits are not in the schema; by design the server refuses such runs with 422"),
     "FZ-11": (replay_fz11, "FZ-11: the schema cannot say that exact needs a drag law with a closed form; the server refuses it"),
     "FZ-12": (replay_fz12, "FZ-12: the schema cannot tie a container's size to the container and the sphere; the server refuses it"),
+    "FZ-14": (
+        replay_fz14,
+        "FZ-14: each fluid's model covers its own temperatures, which the schema cannot state; the server refuses others",
+    ),
 }
 FIXED = {  # found by this fuzzing, fixed since: their replays guard the fixes
     "FZ-2": replay_fz2,  # methods, fluids, time_steps_s, tolerances had no uniqueItems; the server refused repeats

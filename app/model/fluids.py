@@ -8,8 +8,11 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from app.model.properties import CoolPropModel, TemperatureRangeError
 
 DEFAULT_FLUIDS_PATH = Path(__file__).resolve().parents[1] / "fluids.json"
 MIN_FLUIDS = 28  # the paper's table had about 28 fluids; fewer means the file is damaged
@@ -17,6 +20,20 @@ FLUID_VISCOSITY_MAX_PA_S = 1e6  # soft bitumen; beyond this a "fluid" does not f
 FLUID_DENSITY_MAX_KG_M3 = 25_000.0  # above osmium (22 590 kg/m3), the densest element
 TEMPERATURE_MAX_C = 5000.0  # far above any liquid's boiling point at one atmosphere
 MAX_TABLE_BYTES = 4 * 1024 * 1024  # the table is about 20 KB; a file this large is not one
+
+
+class PropertyModelSpec(BaseModel):
+    """How a table fluid's properties follow temperature: a CoolProp fluid in one phase at one atmosphere."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    kind: Literal["coolprop"]
+    coolprop_name: str = Field(pattern=r"^[A-Za-z0-9-]+$", description="CoolProp's name of the fluid, e.g. `Water`.")
+    phase: Literal["liquid", "gas"] = Field(description="The phase the table's fluid is in at one atmosphere.")
+
+    def model(self) -> CoolPropModel:
+        """The evaluator of this model."""
+        return CoolPropModel(self.coolprop_name, self.phase)
 
 
 class Fluid(BaseModel):
@@ -48,6 +65,45 @@ class Fluid(BaseModel):
     temperature_c: float = Field(ge=-273.15, le=TEMPERATURE_MAX_C, description="Temperature both values belong to [deg C].")
     source: str = Field(min_length=10, description="Citable reference for the values.")
     notes: str = Field(description="Caveats: non-Newtonian, temperature dependence, grade.")
+    model: PropertyModelSpec | None = Field(
+        None, description="How the properties follow temperature (`GET /fluids/{id}?temperature_c=`); null: a fixed point."
+    )
+    reference_temperature_c: float | None = Field(
+        None, description="The table's own temperature, when `temperature_c` is another (properties from the model)."
+    )
+    temperature_range_c: tuple[float, float] | None = Field(
+        None, description="The temperatures the model covers [deg C] (its phase at one atmosphere); a fixed point: its own."
+    )
+    model_source: str | None = Field(None, description="Where the model's properties come from; null for a fixed point.")
+
+    def at(self, temperature_c: float | None = None) -> Fluid:
+        """This fluid described with its model's range and source, its properties at ``temperature_c`` (None: the table's).
+
+        Raises :class:`~app.model.properties.TemperatureRangeError` outside the model's range (a fixed point: any
+        temperature but its own).
+        """
+        if self.model is None:
+            here = self.temperature_c
+            described = self.model_copy(update={"temperature_range_c": (here, here)})
+            if temperature_c is None or temperature_c == here:
+                return described
+            raise TemperatureRangeError(self.id, here, here, "a fixed point: the table has no temperature model for it yet")
+        model = self.model.model()
+        described = self.model_copy(update={"temperature_range_c": model.range_c, "model_source": model.source})
+        if temperature_c is None:
+            return described
+        try:
+            eta, rho = model.properties(temperature_c)
+        except TemperatureRangeError as exc:
+            raise TemperatureRangeError(self.id, exc.low_c, exc.high_c, exc.why) from exc
+        return described.model_copy(
+            update={
+                "viscosity_pa_s": eta,
+                "density_kg_m3": rho,
+                "temperature_c": temperature_c,
+                "reference_temperature_c": self.temperature_c,
+            }
+        )
 
 
 class FluidTable(BaseModel):

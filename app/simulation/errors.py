@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-RefusalKind = Literal["work_limit", "unavailable"]
+RefusalKind = Literal["work_limit", "unavailable", "out_of_range"]
 
 
 class RefusedError(ValueError):

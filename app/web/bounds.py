@@ -34,6 +34,7 @@ RADIUS_MIN_M = 1e-6  # a 1 micrometre colloid, deep in the Stokes regime
 RADIUS_MAX_M = 1.0  # a 2 m ball; no tank is bigger
 SPRING_CONSTANT_MIN_N_PER_M = 1e-4  # a very soft thread-like spring
 SPRING_CONSTANT_MAX_N_PER_M = 1e6  # a stiff industrial spring
+TEMPERATURE_MAX_C = 1000.0  # the gases' models stop here (app.model.properties.MAX_TEMPERATURE_C); liquids far below
 CONTAINER_SIZE_MAX_M = 100.0  # a wall or tank this far from a sphere of at most 1 m changes its drag by under 1 %
 POSITION_MAX_ABS_M = 10.0  # a spring stretched by ten metres is no longer linear
 VELOCITY_MAX_ABS_M_PER_S = 100.0  # far above anything a spring launches in a fluid

@@ -18,6 +18,7 @@ from fastapi.requests import Request
 from fastapi.responses import Response
 
 from app.model.fluids import Fluid
+from app.model.properties import TemperatureRangeError
 from app.model.sphere import SphereOnSpring
 from app.simulation.auto import AUTO_DRAG_LAW, AutoChoice, auto_note, resolve_drag_law
 from app.simulation.budget import WorkLimits, check_cost
@@ -35,6 +36,7 @@ from app.web.schemas import (
     CompareFluidsRequest,
     ConvergenceRequest,
     CriticalDampingRequest,
+    FluidComparison,
     FluidFields,
     SimulationRequest,
     SphereFields,
@@ -101,8 +103,16 @@ def unknown_fluid(where: Where, loc: tuple[str | int, ...]) -> RequestValidation
     )
 
 
+def fluid_at(fluid: Fluid, temperature_c: float | None) -> Fluid:
+    """A table fluid at ``temperature_c`` (None: its own), as ``GET /fluids/{id}`` shows it; outside its model, a 422."""
+    try:
+        return fluid.at(temperature_c)
+    except TemperatureRangeError as exc:
+        raise RefusedError("temperature_c", str(exc), "out_of_range") from exc
+
+
 def fluid_of(request: FluidFields, table: FluidTable, where: Where) -> dict[str, Any]:
-    """The fluid as it will be reported: the table's entry, or the custom properties."""
+    """The fluid as it will be reported: the table's entry at the request's temperature, or the custom properties."""
     if request.is_custom_fluid:
         return {
             "id": CUSTOM_FLUID,
@@ -113,7 +123,7 @@ def fluid_of(request: FluidFields, table: FluidTable, where: Where) -> dict[str,
     fluid = table.get(request.fluid or bounds.DEFAULT_FLUID)
     if fluid is None:
         raise unknown_fluid(where, ("fluid",))
-    return fluid.model_dump()
+    return fluid_at(fluid, request.temperature_c).model_dump()
 
 
 def fluid_model(fluid: dict[str, Any]) -> dict[str, str]:
@@ -159,7 +169,7 @@ def simulation_outcome(
     """Run the request; the JSON body as a dict (NumPy arrays left for orjson)."""
     fluid = fluid_of(request, table, where)
     system, choice = chosen_system(request, fluid["viscosity_pa_s"], fluid["density_kg_m3"], request.duration_s)
-    parameters = request.model_dump(exclude={"format", "viscosity_pa_s", "density_kg_m3", "fluid"})
+    parameters = request.model_dump(exclude={"format", "viscosity_pa_s", "density_kg_m3", "fluid", "temperature_c"})
     parameters["fluid"] = fluid
     numerics = _numerics(request) if choice is None else _auto_numerics(_numerics(request), system)
     outcome = simulate(system, numerics, limits, cancel)
@@ -222,7 +232,7 @@ def convergence_job(request: ConvergenceRequest, table: FluidTable, limits: Work
 
     def work(cancel: np.ndarray) -> Response:
         study = convergence(system, request.duration_s, list(request.methods), request.time_steps_s, request.tolerances, limits, cancel)
-        parameters = _parameters(request, {"viscosity_pa_s", "density_kg_m3", "fluid"}) | {"fluid": fluid}
+        parameters = _parameters(request, {"viscosity_pa_s", "density_kg_m3", "fluid", "temperature_c"}) | {"fluid": fluid}
         auto = None if choice is None else list(choice.tried)
         return FastJSONResponse({"parameters": parameters, "drag_law": system.drag_law.name, "auto_drag_laws": auto, **study})
 
@@ -234,7 +244,15 @@ def compare_fluids_job(request: CompareFluidsRequest, table: FluidTable, limits:
     for index, fid in enumerate(request.fluids or ()):
         if fid not in table:
             raise unknown_fluid("body", ("fluids", index))
-    chosen = [table[fid] for fid in (request.fluids or table)]
+    chosen: list[Fluid] = []
+    outside: list[tuple[Fluid, str]] = []  # fluids whose model does not reach the temperature: a row of nulls and why
+    for fid in request.fluids or table:
+        try:
+            chosen.append(table[fid].at(request.temperature_c))
+        except TemperatureRangeError as exc:
+            outside.append((table[fid].at(), str(exc)))
+    if not chosen:
+        raise RefusedError("temperature_c", f"no fluid compared reaches temperature_c = {request.temperature_c:g}", "out_of_range")
     groups: dict[str, list[int]] = {}  # drag=auto: each fluid may take its own law; one batch per law
     templates: dict[str, SphereOnSpring] = {}
     tried: list[tuple[str, ...] | None] = []
@@ -259,13 +277,22 @@ def compare_fluids_job(request: CompareFluidsRequest, table: FluidTable, limits:
             warnings += group_warnings
             for index, row in zip(members, group_rows, strict=True):
                 laws = tried[index]
-                rows[index] = row | {"drag_law": law, "auto_drag_laws": None if laws is None else list(laws)}
+                rows[index] = row | {"drag_law": law, "auto_drag_laws": None if laws is None else list(laws), "unavailable": None}
         for row, fluid in zip(rows, chosen, strict=True):
             row["name"] = fluid.name
             row["temperature_c"] = fluid.temperature_c
+        rows += [_unreached(fluid, why) for fluid, why in outside]
+        order = {fid: i for i, fid in enumerate(request.fluids or table)}
+        rows.sort(key=lambda row: order[row["id"]])
         return FastJSONResponse({"parameters": _parameters(request, set()), "fluids": rows, "warnings": warnings})
 
     return Job(cost, work)
+
+
+def _unreached(fluid: Fluid, why: str) -> dict[str, Any]:
+    """The comparison's row for a fluid its model cannot take to the requested temperature: nulls, and the reason."""
+    row: dict[str, Any] = dict.fromkeys(FluidComparison.model_fields)
+    return row | {"id": fluid.id, "name": fluid.name, "unavailable": why}
 
 
 def critical_damping_response(request: CriticalDampingRequest, table: FluidTable) -> Response:

@@ -270,6 +270,27 @@ class FluidFields(StrictModel):
         unit="kg/m³",
         description="Custom fluid density rho_f [kg/m^3]; give it with viscosity_pa_s instead of a fluid id.",
     )
+    temperature_c: float | None = quantity(
+        None,
+        ge=-273.15,
+        le=bounds.TEMPERATURE_MAX_C,
+        label="Temperature",
+        symbol="T",
+        unit="°C",
+        description="A table fluid's temperature [deg C]: its properties from its model (`GET /fluids/{id}?temperature_c=`), "
+        "within the model's range; absent, the table's own temperature. Not for a custom fluid.",
+    )
+
+    @field_validator("temperature_c")
+    @classmethod
+    def _table_fluid_only(cls, value: float | None, info: ValidationInfo) -> float | None:
+        custom = info.data.get("fluid") == CUSTOM_FLUID or info.data.get("viscosity_pa_s") is not None
+        if value is not None and custom:
+            raise ValueError(
+                "a custom fluid's viscosity_pa_s and density_kg_m3 are its properties at its temperature: "
+                "give temperature_c with a table fluid only"
+            )
+        return value
 
     @field_validator("viscosity_pa_s", "density_kg_m3")
     @classmethod
@@ -454,6 +475,16 @@ class CompareFluidsRequest(SphereFields):
     model_config = ConfigDict(json_schema_extra={"examples": [{"fluids": ["water", "glycerin", "blood", "honey"], "drag": "quadratic"}]})
 
     duration_s: float = duration_field()
+    temperature_c: float | None = quantity(
+        None,
+        ge=-273.15,
+        le=bounds.TEMPERATURE_MAX_C,
+        label="Temperature",
+        symbol="T",
+        unit="°C",
+        description="A table fluid's temperature [deg C]: its properties from its model (`GET /fluids/{id}?temperature_c=`), "
+        "a fluid outside its model's range gets a row of nulls with the reason; absent, each fluid's own temperature.",
+    )
     fluids: list[Identifier] | None = Field(
         None,
         min_length=1,
@@ -528,14 +559,14 @@ class FluidComparison(BaseModel):
 
     id: str
     name: str
-    viscosity_pa_s: float
-    density_kg_m3: float
-    temperature_c: float
-    drag_coefficient_kg_per_s: float
-    effective_damping_kg_per_s: float
-    effective_mass_kg: float
-    damping_ratio: float
-    regime: Regime
+    viscosity_pa_s: float | None = Field(description="At the row's temperature; null where the fluid's model does not reach it.")
+    density_kg_m3: float | None
+    temperature_c: float | None
+    drag_coefficient_kg_per_s: float | None
+    effective_damping_kg_per_s: float | None
+    effective_mass_kg: float | None
+    damping_ratio: float | None
+    regime: Regime | None
     decay_time_s: float | None
     peak_speed_m_per_s: float | None
     max_reynolds_number: float | None
@@ -543,6 +574,7 @@ class FluidComparison(BaseModel):
     final_position_m: float | None
     final_velocity_m_per_s: float | None
     drag_law: DragLawName | None = Field(None, description="The law this fluid ran under (drag=auto may choose one per fluid).")
+    unavailable: str | None = Field(None, description="Why the row is empty: the fluid's model does not reach temperature_c.")
     auto_drag_laws: list[DragLawName] | None = Field(
         None, description="drag=auto: the laws tried in turn, the last the one that ran; null when the request named its law."
     )
