@@ -281,6 +281,50 @@ async def _in_process(app_: Any, url: str, repeats: int) -> list[float]:
         return times
 
 
+async def _posted(app_: Any, path: str, bodies: list[dict[str, Any]]) -> list[float]:
+    """Wall time of POSTing each body in turn (after one warm-up with the first), in process."""
+    async with (
+        app_.router.lifespan_context(app_),
+        httpx.AsyncClient(transport=httpx.ASGITransport(app=app_), base_url="http://bench") as client,
+    ):
+        await client.post(path, json=bodies[0])
+        times = []
+        for body in bodies:
+            started = time.perf_counter()
+            response = await client.post(path, json=body)
+            times.append(time.perf_counter() - started)
+            assert response.status_code == 200, response.text[:200]
+        return times
+
+
+def bench_fluids(quick: bool) -> dict[str, Any]:
+    """The whole table compared at its own temperatures and at one temperature (property models looked up)."""
+    repeats = 5 if quick else 15
+    service = create_app(Settings.load(rate_limit_per_minute=0, response_cache_mb=0))
+    own = asyncio.run(_posted(service, "/compare-fluids", [{"duration_s": 10.0 + k * 1e-9} for k in range(repeats)]))
+    # a new temperature each time, so neither the answer cache nor the property LRU holds it
+    warm = asyncio.run(_posted(service, "/compare-fluids", [{"temperature_c": 25.0 + k * 1e-3} for k in range(repeats)]))
+    at, base = measure_list(warm), measure_list(own)
+    return {
+        "compare_fluids_at_temperature_s": at,
+        "compare_fluids_own_temperatures_s": base,
+        "table": [
+            (
+                "/compare-fluids, whole table at 25 C (models looked up)",
+                spread(at, 1e3, "ms"),
+                f"{base['median'] * 1e3:.3g} ms at the table's own temperatures",
+                f"{at['median'] / base['median']:.2f}x",
+                "<= 1.5x",
+            )
+        ],
+    }
+
+
+def measure_list(times: list[float]) -> dict[str, float]:
+    """Median, min and max of already measured times [s]."""
+    return {"median": statistics.median(times), "min": min(times), "max": max(times), "repeats": len(times)}
+
+
 def bench_endpoint(quick: bool) -> dict[str, Any]:
     repeats = 20 if quick else 100
     rows, data = [], {}
@@ -473,6 +517,7 @@ def main(argv: list[str] | None = None) -> int:
         "batch": bench_batch,
         "adaptive": bench_adaptive,
         "history": bench_history,
+        "fluids": bench_fluids,
         "endpoint": bench_endpoint,
         "http": bench_http,
         "ratios": serving.bench_http_ratios,
