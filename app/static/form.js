@@ -56,6 +56,7 @@ export function readQuery(controls, knownFluid = () => true) {
     if (!c.shown) continue;
     switch (c.kind) {
       case "number": {
+        if (c.optional && String(c.value ?? "").trim() === "") break; // left empty: the API's default
         const problem = checkNumber(c);
         if (problem) errors.push([c.name, problem]);
         pairs.push([c.name, String(c.value).trim()]);
@@ -92,6 +93,7 @@ export function readBody(controls, names, knownFluid = () => true) {
     if (!c || !c.shown) continue;
     switch (c.kind) {
       case "number": {
+        if (c.optional && String(c.value ?? "").trim() === "") break; // left empty: the API's default
         const problem = checkNumber(c);
         if (problem) errors.push([name, problem]);
         else body[name] = Number(String(c.value).trim());
@@ -156,6 +158,7 @@ function describe(el) {
     checked: Boolean(el.checked),
     methods: kind === "methods" ? [...el.querySelectorAll('input[name="methods"]:checked')].map((b) => b.value) : [],
     shown: !el.closest("[hidden]"),
+    optional: Boolean(el.closest("[data-optional-field]")),
     minimum: el.dataset.minimum,
     maximum: el.dataset.maximum,
     type: el.dataset.type,
@@ -383,6 +386,24 @@ export class ParamsForm {
       `${rho?.symbol ?? "ρ"} = ${formatNumber(f.density_kg_m3, 5)} ${rho?.unit ?? "kg/m³"} at ${t} °C`;
     info.querySelector(".fluid-notes").textContent = f.notes;
     info.querySelector(".fluid-cite").textContent = `Source: ${f.source}`;
+    this.showTemperature(f);
+  }
+
+  /** A fluid with a property model takes a temperature within its range; empty, the table's own. */
+  showTemperature(f) {
+    const box = this.form.querySelector("#fluid-temperature");
+    const control = this.input("temperature_c");
+    if (!box || !control) return;
+    const range = f?.model ? f.temperature_range_c : null;
+    box.hidden = this.isCustom() || !range;
+    if (box.hidden) return;
+    if (this.temperatureFluid !== f.id) control.value = "";
+    this.temperatureFluid = f.id;
+    control.min = control.dataset.minimum = String(range[0]);
+    control.max = control.dataset.maximum = String(range[1]);
+    control.placeholder = `${formatNumber(f.temperature_c, 4)} (the table's)`;
+    const hint = this.form.querySelector("#temperature_c-hint");
+    if (hint) hint.textContent = `${formatNumber(range[0], 5)} to ${formatNumber(range[1], 5)} °C (${f.model.phase} at one atmosphere); empty: the table's ${formatNumber(f.temperature_c, 4)} °C. From ${f.model_source ?? "its model"}.`;
   }
 
   /** Take a fluid of the table into the form (as choosing it in the list would). */
@@ -518,6 +539,7 @@ export class ParamsForm {
         else this.setFieldError(name, `${name}: unknown choice "${value}" in the link`);
       } else el.value = value;
     }
+    if (query.has("temperature_c")) this.temperatureFluid = query.get("fluid"); // keep the link's temperature
     const custom = query.get("fluid") === this.custom || (!query.has("fluid") && query.has("viscosity_pa_s"));
     if (custom) this.fluidSelect.value = this.custom;
     else if (query.has("fluid")) {

@@ -59,6 +59,13 @@ describe("reading the form into a query", () => {
       ["mass_kg", "fluid", "methods"],
     );
   });
+  test("an optional number left empty is left to the API; filled, it is checked and sent", () => {
+    const temperature = (value) => ({ name: "temperature_c", kind: "number", value, minimum: "0.01", maximum: "99.97", shown: true, optional: true });
+    assert.deepEqual(readQuery([temperature("")]), { errors: [], query: "" });
+    assert.deepEqual(readQuery([temperature("37")]), { errors: [], query: "temperature_c=37" });
+    assert.equal(readQuery([temperature("120")]).errors[0][0], "temperature_c");
+    assert.deepEqual(readBody([temperature("")], ["temperature_c"]).body, {});
+  });
   test("toQuery encodes values and keeps list commas", () => {
     assert.equal(toQuery([["a", "x y&z"], ["methods", "rk4,exact"]]), "a=x%20y%26z&methods=rk4,exact");
     assert.equal(toQuery([]), "");
