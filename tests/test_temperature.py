@@ -21,7 +21,7 @@ MODELLED = [fid for fid, fluid in TABLE.items() if fluid.model is not None]
 def test_the_modelled_fluids_are_coolprops_own() -> None:
     assert set(MODELLED) == {
         "water", "water_37c", "ethanol", "methanol", "benzene", "n_heptane", "air", "nitrogen", "helium", "carbon_dioxide",
-        "liquid_nitrogen",
+        "liquid_nitrogen", "seawater",
     }  # fmt: skip
 
 
@@ -61,6 +61,7 @@ def test_ranges_follow_the_phase_at_one_atmosphere() -> None:
     assert nitrogen_gas[0] == pytest.approx(-195.8, abs=0.01)
     assert TABLE["carbon_dioxide"].at().temperature_range_c[0] == pytest.approx(-78.46, abs=0.01)  # sublimes at 1 atm
     assert TABLE["glycerin"].at().temperature_range_c == (20.0, 20.0)  # a fixed point until it has a model
+    assert TABLE["seawater"].at().temperature_range_c == (0.0, 100.0)  # the fit's range, kept below boiling
 
 
 def test_the_lookup_cache_is_bounded() -> None:
@@ -112,7 +113,10 @@ def test_the_comparison_at_a_temperature_leaves_out_of_range_fluids_empty(client
 
 def test_the_fluid_list_states_each_model_and_its_range(client: InProcessClient) -> None:
     listed = {fluid["id"]: fluid for fluid in client.get("/fluids").json()}
-    assert listed["water"]["model"] == {"kind": "coolprop", "coolprop_name": "Water", "phase": "liquid"}
+    assert listed["water"]["model"] | {} == {"kind": "coolprop", "coolprop_name": "Water", "phase": "liquid"} | dict.fromkeys(
+        ("mass_fraction", "max_temperature_c", "reference")
+    )
+    assert listed["seawater"]["model"]["mass_fraction"] == 0.035
     assert "Huber-JPCRD-2009" in listed["water"]["model_source"]
     assert listed["honey"]["model"] is None
     assert listed["honey"]["temperature_range_c"] == [listed["honey"]["temperature_c"]] * 2

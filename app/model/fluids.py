@@ -12,7 +12,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
-from app.model.properties import CoolPropModel, TemperatureRangeError
+from app.model.properties import CoolPropModel, IncompressibleModel, TemperatureRangeError
 
 DEFAULT_FLUIDS_PATH = Path(__file__).resolve().parents[1] / "fluids.json"
 MIN_FLUIDS = 28  # the paper's table had about 28 fluids; fewer means the file is damaged
@@ -27,12 +27,19 @@ class PropertyModelSpec(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    kind: Literal["coolprop"]
+    kind: Literal["coolprop", "coolprop_incompressible"]
     coolprop_name: str = Field(pattern=r"^[A-Za-z0-9-]+$", description="CoolProp's name of the fluid, e.g. `Water`.")
     phase: Literal["liquid", "gas"] = Field(description="The phase the table's fluid is in at one atmosphere.")
+    mass_fraction: float | None = Field(None, ge=0.0, le=1.0, description="A solution's solute mass fraction [kg/kg].")
+    max_temperature_c: float | None = Field(None, description="Where the table stops an incompressible fit (below boiling).")
+    reference: str | None = Field(None, description="The data an incompressible fit comes from.")
 
-    def model(self) -> CoolPropModel:
+    def model(self) -> CoolPropModel | IncompressibleModel:
         """The evaluator of this model."""
+        if self.kind == "coolprop_incompressible":
+            if self.mass_fraction is None or self.max_temperature_c is None or self.reference is None:
+                raise ValueError(f"{self.coolprop_name}: an incompressible model needs mass_fraction, max_temperature_c and reference")
+            return IncompressibleModel(self.coolprop_name, self.mass_fraction, self.max_temperature_c, self.reference)
         return CoolPropModel(self.coolprop_name, self.phase)
 
 

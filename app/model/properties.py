@@ -95,6 +95,67 @@ class CoolPropModel:
         return _lookup(self.fluid, self.phase, float(temperature_c))
 
 
+@dataclass(frozen=True)
+class IncompressibleModel:
+    """A CoolProp incompressible liquid: a solution at a fixed mass fraction, from a fit to its reference's data."""
+
+    fluid: str  # CoolProp's incompressible name, e.g. "MITSW"
+    mass_fraction: float
+    highest_c: float  # the table's upper limit (the fit knows no phase: it stays below the boiling point)
+    reference: str
+
+    @property
+    def kind(self) -> str:
+        return "coolprop_incompressible"
+
+    @property
+    def phase(self) -> str:
+        return "liquid"
+
+    @property
+    def source(self) -> str:
+        return f"{COOLPROP_REFERENCE}: incompressible model {self.fluid} at mass fraction {self.mass_fraction:g}, after {self.reference}"
+
+    @property
+    def range_c(self) -> tuple[float, float]:
+        low, high = _incompressible_range(self.fluid, self.mass_fraction)
+        return low, min(high, self.highest_c)
+
+    def properties(self, temperature_c: float) -> tuple[float, float]:
+        """``(viscosity [Pa s], density [kg/m^3])`` at ``temperature_c``; refuses a temperature outside :attr:`range_c`."""
+        low, high = self.range_c
+        if not low <= temperature_c <= high:
+            raise TemperatureRangeError(self.fluid, low, high, "the fit's range, liquid and below the boiling point at one atmosphere")
+        return _incompressible_lookup(self.fluid, self.mass_fraction, float(temperature_c))
+
+
+def _incompressible_state(fluid: str, mass_fraction: float) -> Any:
+    key = f"INCOMP::{fluid}[{mass_fraction!r}]"
+    state = _states.get(key)
+    if state is None:
+        from CoolProp import AbstractState
+
+        state = _states[key] = AbstractState("INCOMP", fluid)
+        state.set_mass_fractions([mass_fraction])
+    return state
+
+
+@cache  # one entry per (fluid, fraction) of the table
+def _incompressible_range(fluid: str, mass_fraction: float) -> tuple[float, float]:
+    with _lock:
+        state = _incompressible_state(fluid, mass_fraction)
+        return state.Tmin() - KELVIN_OFFSET, state.Tmax() - KELVIN_OFFSET
+
+
+@lru_cache(maxsize=PROPERTY_CACHE_ENTRIES)
+def _incompressible_lookup(fluid: str, mass_fraction: float, temperature_c: float) -> tuple[float, float]:
+    cp = _coolprop()
+    with _lock:
+        state = _incompressible_state(fluid, mass_fraction)
+        state.update(cp.PT_INPUTS, ONE_ATMOSPHERE_PA, temperature_c + KELVIN_OFFSET)
+        return float(state.viscosity()), float(state.rhomass())
+
+
 @cache  # one entry per CoolProp fluid name (a handful)
 def _sources(fluid: str) -> str:
     with _lock:
@@ -133,5 +194,5 @@ def _lookup(fluid: str, phase: str, temperature_c: float) -> tuple[float, float]
 
 
 def property_cache_entries() -> int:
-    """How many temperature lookups the LRU holds now (it never holds more than :data:`PROPERTY_CACHE_ENTRIES`)."""
-    return _lookup.cache_info().currsize
+    """How many temperature lookups the LRUs hold now (neither holds more than :data:`PROPERTY_CACHE_ENTRIES`)."""
+    return max(_lookup.cache_info().currsize, _incompressible_lookup.cache_info().currsize)
