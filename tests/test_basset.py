@@ -266,3 +266,8 @@ def test_overdamped_and_near_critical_systems_match_mpmath(m: float, r: float, k
     with mpmath.workdps(30):
         for t, ours in zip(times, y, strict=True):
             assert abs(ours - float(mpmath.invertlaplace(f, t, method="dehoog"))) <= 1e-10 * 0.1
+
+
+def test_every_method_reports_the_requested_start_velocity() -> None:
+    out = simulate(bbo(FLUIDS["honey"], x0=0.0, v0=0.3), Numerics(2.0, 0.01, ("rk4", "radau", "exact"), 1e-6, 1e-9, 201))
+    assert {name: result["v_m_per_s"][0] for name, result in out["results"].items()} == dict.fromkeys(out["results"], 0.3)

@@ -15,7 +15,7 @@ from app import solver
 from app.model.sphere import SphereOnSpring
 from app.simulation.cost import RESTARTED_EVALUATION_S, CostEstimate, evaluation_seconds
 from app.simulation.errors import RefusedError
-from app.simulation.memory import adaptive_history_rate, integration_inputs
+from app.simulation.memory import adaptive_history_rate, integration_inputs, report_requested_start
 from app.simulation.scales import fastest_rate_per_s, stiffness_ratio
 from app.simulation.text import g, sci
 
@@ -136,4 +136,4 @@ class AdaptiveBudget:
                 + ("" if method.implicit else " (radau, bdf or lsoda if the system is stiff)"),
             ) from exc
         self.left -= trajectory.rhs_evaluations * per_evaluation
-        return trajectory
+        return report_requested_start(trajectory, t, system.initial_velocity_m_per_s)

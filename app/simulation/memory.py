@@ -57,6 +57,12 @@ class IntegrationInputs(NamedTuple):
     v0_m_per_s: float
 
 
+def report_requested_start(trajectory: solver.Trajectory, t: np.ndarray, v0: float) -> solver.Trajectory:
+    """The sample at t = 0 shows the request's v0, whatever start velocity the law gave the integrators for the first instant."""
+    trajectory.v[np.asarray(t) == 0.0] = v0
+    return trajectory
+
+
 def integration_inputs(system: SphereOnSpring, rate_per_s: float, horizon_s: float) -> IntegrationInputs:
     """The law's memory resolved to ``rate_per_s``, or its plain parameters (no auxiliary states, the request's v0)."""
     if not system.drag_law.has_memory:

@@ -18,7 +18,7 @@ from app.model.sphere import RAYLEIGH_REFERENCE, SphereOnSpring
 from app.simulation.budget import WHOLE_STEPS_REL_TOL, AdaptiveBudget, WorkLimits, check_cost, check_output, check_stiffness, too_stiff_for
 from app.simulation.cost import CostEstimate, reference_seconds, simulation_cost
 from app.simulation.errors import RefusedError
-from app.simulation.memory import integration_inputs, step_history_rate
+from app.simulation.memory import integration_inputs, report_requested_start, step_history_rate
 from app.simulation.methods import (
     EXACT,
     REFERENCE,
@@ -342,7 +342,7 @@ def _run_fixed(
     step = min(schedule.h, numerics.duration_s)  # a step asked for beyond the run is the run
     params, z0, v_start = integration_inputs(system, step_history_rate(step), numerics.duration_s)
     trajectory = solver.integrate_fixed(method, system.dynamics, params, x0, v_start, schedule, blowup, cancel, z0)
-    trajectory.v[0] = v0  # the state at t = 0 is the request's; a law's start velocity stands for the first instant
+    report_requested_start(trajectory, schedule.sample_times, v0)
     result = _result(system, trajectory, "fixed_step", truth, numerics.energy_terms)
     warnings = []
     if z0 is None:
