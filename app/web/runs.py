@@ -163,16 +163,38 @@ def _auto_numerics(numerics: Numerics, system: SphereOnSpring) -> Numerics:
     return dataclasses.replace(numerics, methods=methods)
 
 
-def simulation_outcome(
-    request: SimulationRequest, table: FluidTable, where: Where, limits: WorkLimits | None = None, cancel: np.ndarray | None = None
-) -> dict[str, Any]:
-    """Run the request; the JSON body as a dict (NumPy arrays left for orjson)."""
+@dataclass(frozen=True)
+class PreparedRun:
+    """A run's fluid as reported, its system (the law drag=auto chose, and how) and its numerics: found once."""
+
+    fluid: dict[str, Any]
+    system: SphereOnSpring
+    choice: AutoChoice | None
+    numerics: Numerics
+
+
+def prepare_run(request: SimulationRequest, table: FluidTable, where: Where) -> PreparedRun:
+    """The fluid at the request's temperature, the system under its law, and the methods that law's truth calls for."""
     fluid = fluid_of(request, table, where)
     system, choice = chosen_system(request, fluid["viscosity_pa_s"], fluid["density_kg_m3"], request.duration_s)
+    numerics = _numerics(request) if choice is None else _auto_numerics(_numerics(request), system)
+    return PreparedRun(fluid, system, choice, numerics)
+
+
+def simulation_outcome(
+    request: SimulationRequest,
+    table: FluidTable,
+    where: Where,
+    limits: WorkLimits | None = None,
+    cancel: np.ndarray | None = None,
+    prepared: PreparedRun | None = None,
+) -> dict[str, Any]:
+    """Run the request (prepared already, or now); the JSON body as a dict (NumPy arrays left for orjson)."""
+    run = prepared or prepare_run(request, table, where)
+    fluid, system, choice = run.fluid, run.system, run.choice
     parameters = request.model_dump(exclude={"format", "viscosity_pa_s", "density_kg_m3", "fluid", "temperature_c"})
     parameters["fluid"] = fluid
-    numerics = _numerics(request) if choice is None else _auto_numerics(_numerics(request), system)
-    outcome = simulate(system, numerics, limits, cancel)
+    outcome = simulate(system, run.numerics, limits, cancel)
     outcome["system"]["models"].append(fluid_model(fluid))
     outcome["system"]["auto_drag_laws"] = None if choice is None else list(choice.tried)
     if choice is not None:
@@ -205,12 +227,11 @@ def _encode(outcome: dict[str, Any], request: SimulationRequest, accept: str) ->
 
 def simulation_job(request: SimulationRequest, table: FluidTable, where: Where, accept: str, limits: WorkLimits) -> Job:
     """The run, priced; refused here (422) if it is over ``limits``."""
-    fluid = fluid_of(request, table, where)
-    system, choice = chosen_system(request, fluid["viscosity_pa_s"], fluid["density_kg_m3"], request.duration_s)
-    _, cost = run_cost(system, _numerics(request) if choice is None else _auto_numerics(_numerics(request), system), limits)
+    prepared = prepare_run(request, table, where)
+    _, cost = run_cost(prepared.system, prepared.numerics, limits)
 
     def work(cancel: np.ndarray) -> Response:
-        return _encode(simulation_outcome(request, table, where, limits, cancel), request, accept)
+        return _encode(simulation_outcome(request, table, where, limits, cancel, prepared), request, accept)
 
     return Job(cost, work)
 
