@@ -26,7 +26,6 @@ MODE_SPACING = 0.7  # trapezoid spacing in ln a: kernel error below 7e-5 relativ
 LOWEST_RATE_PER_HORIZON = 1e-4  # a_min = 1e-4 / T: e^(-a_min T) differs from 1 by 1e-4 of a term already ~1e-2 of the kernel
 NEAR_FIELD_HORIZONS = 30.0  # the core's integral runs to 30 / a_top, where the modes reproduce the kernel to 1e-12 of its integral
 MIN_TOP_RATE_HORIZONS = 1.0  # a_top >= 1 / T: the modes still span four decades below it (a slower a_top left none, and a negative core)
-KERNEL_CHECK_FROM = 10.0  # the stated accuracy holds from u = 10 / a_top on (below, the near field stands for the kernel)
 
 
 @dataclass(frozen=True)

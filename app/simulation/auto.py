@@ -17,14 +17,12 @@ import numpy as np
 from app import solver
 from app.model.drag import DEFAULT_DRAG_LAW, DRAG_LAWS, DragLaw
 from app.model.sphere import SphereOnSpring
-from app.simulation.scales import divergence_bound, fastest_rate_per_s, linearized
+from app.simulation.scales import divergence_bound
+from app.simulation.studies import batch_steps
 
 AUTO_DRAG_LAW = "auto"
 MAX_ROUNDS = 4  # more laws than the registry's chain of Re ranges: every case settles in at most two (tested)
 PEAK_PERIODS = 3.0  # a passive oscillator's fastest swing is its first: three periods hold it
-PEAK_STEPS_PER_PERIOD = 200  # rk4 at 200 steps a period finds the peak speed to about 1e-6
-PEAK_STABILITY_FRACTION = 0.5  # half rk4's real stability limit
-RK4_REAL_STABILITY_LIMIT = 2.785
 MAX_PEAK_STEPS = 20_000  # about 0.6 ms of rk4 (it runs while the request is priced); a stiffer case gets its energy bound
 
 
@@ -42,15 +40,11 @@ def peak_speed_m_per_s(system: SphereOnSpring, duration_s: float) -> float:
     """The largest |v| over the first periods of the motion (its closed form, or rk4 for a nonlinear law)."""
     if system.has_exact_solution:
         return system.peak_speed_m_per_s(duration_s)
-    w0 = system.natural_angular_frequency_rad_per_s
-    horizon = min(duration_s, PEAK_PERIODS * 2.0 * math.pi / w0)
-    s, d = linearized(system, system.amplitude_scale_m * w0)
-    h = min(
-        2.0 * math.pi / w0 / PEAK_STEPS_PER_PERIOD,
-        PEAK_STABILITY_FRACTION * RK4_REAL_STABILITY_LIMIT / max(fastest_rate_per_s(s, d), 1e-300),
-    )
+    horizon = min(duration_s, PEAK_PERIODS * 2.0 * math.pi / system.natural_angular_frequency_rad_per_s)
+    steps, needed, _ = batch_steps([system], horizon)  # the fluid comparison's rk4 steps: accurate, and stable
+    h = float(steps[0])
     bound = math.sqrt(2.0 * system.initial_energy_j / system.effective_mass_kg)  # no passive motion is faster
-    if horizon / h > MAX_PEAK_STEPS:
+    if needed[0] > MAX_PEAK_STEPS:
         return bound
     params = np.array([system.acceleration_parameters])
     batch = solver.integrate_fixed_batch(

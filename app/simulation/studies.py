@@ -270,7 +270,7 @@ def _linear_columns(systems: list[SphereOnSpring]) -> tuple[np.ndarray, np.ndarr
     return x0, v0, gamma, w0
 
 
-def _batch_steps(systems: list[SphereOnSpring], duration_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def batch_steps(systems: list[SphereOnSpring], duration_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Each case's rk4 step (1/400 of its period, or half rk4's stability limit), steps needed, and whether it is too stiff."""
     steps, stiff = [], []
     for system in systems:
@@ -292,7 +292,7 @@ def compare_fluids_cost(
     cost.add("overhead", REQUEST_OVERHEAD_S + FLUID_ROW_S * len(fluids), "fluids")
     if not template.has_exact_solution:
         systems = [dataclasses.replace(template, viscosity_pa_s=eta, fluid_density_kg_m3=rho) for _, eta, rho in fluids]
-        _, needed, too_stiff = _batch_steps(systems, duration_s)
+        _, needed, too_stiff = batch_steps(systems, duration_s)
         steps = int(needed[~too_stiff].sum())
         cost.add("rk4 batch", fixed_step_seconds(solver.RK4, template, steps, duration_s / max(steps, 1), duration_s), "duration_s")
     elif not template.drag_law.classical_closed_form:
@@ -329,7 +329,7 @@ def compare_fluids(
         x_end, final_v = free_motion(np.full(len(systems), duration_s), *columns)
         final_x = x_end + np.array([s.equilibrium_position_m for s in systems])
     else:
-        h, _, too_stiff = _batch_steps(systems, duration_s)
+        h, _, too_stiff = batch_steps(systems, duration_s)
         params = np.array([s.acceleration_parameters for s in systems])
         x0 = np.array([s.initial_position_m for s in systems])
         v0 = np.array([s.initial_velocity_m_per_s for s in systems])
