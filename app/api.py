@@ -93,7 +93,8 @@ router = APIRouter(route_class=JsonRoute)
 
 async def fluid_table(request: Request) -> FluidTable:
     """The service's fluid table, loaded when the app was built."""
-    return request.app.state.fluids
+    fluids: FluidTable = request.app.state.fluids
+    return fluids
 
 
 def app_catalogue(request: Request) -> CatalogueCache:
@@ -106,7 +107,8 @@ def app_catalogue(request: Request) -> CatalogueCache:
 
 async def computing(request: Request) -> Compute:
     """The service's limits and admission queue."""
-    return request.app.state.compute
+    compute: Compute = request.app.state.compute
+    return compute
 
 
 Fluids = Annotated[FluidTable, Depends(fluid_table)]

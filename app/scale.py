@@ -87,7 +87,8 @@ def write_parquet(path: Path, spec: str, parts: list[dict[str, np.ndarray]], flu
         b"viscospring.units": json.dumps({name: METRICS[name].unit for name in plan.metrics}).encode(),
     }
     pq.write_table(table.replace_schema_metadata(metadata), path)
-    return table.num_rows
+    rows: int = table.num_rows
+    return rows
 
 
 def _parser(name: str, what: str) -> argparse.ArgumentParser:

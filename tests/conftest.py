@@ -16,6 +16,23 @@ from app.web.settings import Settings
 
 # The suite sends hundreds of requests from one address; the rate limit has its own tests.
 TEST_SETTINGS = {"rate_limit_per_minute": 0, "warm_up": False}
+# Tests that need a tool beside Python or take seconds each; everything else is marked `quick` (the development subset).
+HEAVY_MARKERS = frozenset({"browser", "fuzz", "nginx", "container", "dask", "slow"})
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Mark the quick tests, and say which tests share a worker under pytest-xdist (``--dist loadgroup``).
+
+    Every browser test runs on one worker, which starts the service and Chromium once; every other module stays on
+    one worker, so that its module-scoped fixtures (a Dask cluster, a proxy, a fuzzed schema) start once.
+    """
+    for item in items:
+        marks = {mark.name for mark in item.iter_markers()}
+        if not marks & HEAVY_MARKERS:
+            item.add_marker(pytest.mark.quick)
+        group = "browser" if "browser" in marks else item.nodeid.split("::", 1)[0]
+        item.add_marker(pytest.mark.xdist_group(group))
 
 
 def build_app(**overrides: Any) -> FastAPI:
@@ -68,15 +85,15 @@ def make_app() -> Callable[..., FastAPI]:
 # ---------------------------------------------------------------- the browser tests' (see pages.py)
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def server() -> Iterator[str]:
-    """The service under uvicorn on a free local port; its base URL."""
+    """The service under uvicorn on a free local port, shared by every browser test; its base URL."""
     yield from pages.serve()
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def browser() -> Iterator[Any]:
-    """One headless Chromium for a module's tests."""
+    """One headless Chromium for the whole run (each test opens its own context)."""
     yield from pages.launch()
 
 

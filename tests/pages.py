@@ -75,15 +75,21 @@ def free_port() -> int:
 # ---------------------------------------------------------------- fixtures
 
 
-def serve() -> Iterator[str]:
-    """The service under uvicorn on a free local port; its base URL (the ``server`` fixture)."""
+# What a page's first load asks of the service, sent once before any test opens a page: the kernels load from
+# numba's cache and CoolProp is imported here, not inside the first browser test's timeouts (warm-up is off).
+PRIMING_PATHS = ("/", "/catalogue", "/fluids", "/fluids/water", "/simulate?max_points=10", "/simulate?fluid=water&max_points=10")
+PRIMING_TIMEOUT_S = 120.0
+
+
+def serve(env: dict[str, str] | None = None) -> Iterator[str]:
+    """The service under uvicorn on a free local port, warm-up off and primed; its base URL (the ``server`` fixture)."""
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryFile() as log:
         proc = subprocess.Popen(
             [sys.executable, "-m", "uvicorn", "--factory", "app.main:create_app", "--host", "127.0.0.1", "--port", str(port)],
             cwd=REPO,
-            env={**os.environ, "VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0"},
+            env={**os.environ, "VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", "VISCOSPRING_WARM_UP": "false", **(env or {})},
             stdout=log,
             stderr=subprocess.STDOUT,
         )
@@ -101,6 +107,8 @@ def serve() -> Iterator[str]:
                 if time.monotonic() > deadline:
                     pytest.fail(f"the service did not answer /healthz within {START_TIMEOUT_S:g} s")
                 time.sleep(0.1)
+            for path in PRIMING_PATHS:
+                assert httpx.get(f"{base}{path}", timeout=PRIMING_TIMEOUT_S).status_code == 200, path
             yield base
         finally:
             proc.terminate()

@@ -80,6 +80,7 @@ def test_tableaus_are_scipys() -> None:
 CASES = list(itertools.product(["rk45", "dop853"], [n for n, law in LAWS.items() if not law.has_memory], FLUIDS, TOLERANCES))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("name", "law", "fluid", "rtol"), CASES, ids=["-".join(map(str, c)) for c in CASES])
 def test_same_steps_and_answers_as_scipy(name: str, law: str, fluid: str, rtol: float) -> None:
     system = SphereOnSpring(0.5, 0.05, 10.0, *FLUIDS[fluid], 0.1, 0.05, drag_law=LAWS[law])

@@ -18,6 +18,14 @@ import httpx
 import pytest
 from pages import PHONE, format_number
 
+# Records when each key went down on an element (page time, ms), to tell a burst from keys with pauses between them.
+KEY_TIMES_JS = """
+(selector) => {
+  window.__keyTimes = [];
+  document.querySelector(selector).addEventListener('keydown', () => window.__keyTimes.push(performance.now()));
+}
+"""
+
 
 def _api(server: str, params: dict[str, Any] | str) -> dict[str, Any]:
     response = httpx.get(f"{server}/simulate", params=params, timeout=30)
@@ -425,27 +433,44 @@ def test_phone_width_fits_and_every_control_is_labelled_and_reachable(open_page)
     expect(page.locator("#play")).to_have_attribute("aria-pressed", "false")
 
 
+FRAME_INTERVALS_JS = """() => new Promise((resolve) => {
+    const times = [];
+    const tick = (t) => { times.push(t); if (times.length < 61) requestAnimationFrame(tick); else resolve(times); };
+    requestAnimationFrame(tick);
+})"""
+# A frame of the 10,001-point answer may cost at most this much more than one of a 101-point answer played in the same
+# browser just before (its static layers drawn once, its samples looked up, not scanned), plus a couple of ms for jitter.
+FRAME_COST_RATIO = 2.0
+FRAME_COST_SLACK_MS = 2.0
+FRAME_INTERVAL_RATIO = 1.5  # and the frames come nearly as often
+FRAME_INTERVAL_SLACK_MS = 8.0
+
+
+def _play_frames(w: Any) -> tuple[float, float, dict[str, str | None]]:
+    """Play for 60 animation frames: the scene's own mean cost of a frame, the median interval between frames, and the
+    static layers' paint counts before playing."""
+    page = w.page
+    layers = {c: page.get_attribute(c, "data-layers") for c in ("#scene", "#plot-x", "#plot-e")}
+    page.click("#play")
+    intervals = page.evaluate(FRAME_INTERVALS_JS)
+    page.click("#play")
+    gaps = sorted(b - a for a, b in itertools.pairwise(intervals))
+    return float(page.get_attribute("#scene", "data-frame-ms")), gaps[len(gaps) // 2], layers
+
+
 @pytest.mark.browser
 def test_animation_of_a_10001_point_response_is_cheap_per_frame(open_page):
+    small = open_page("/?methods=euler,rk4,rk45,exact&max_points=100&time_step_s=0.1")
+    small.wait_run(1)
+    base_ms, base_interval, _ = _play_frames(small)
+    small.page.close()
     w = open_page("/?methods=euler,rk4,rk45,exact&max_points=10000&time_step_s=0.001")
     w.wait_run(1)
     page = w.page
     assert page.evaluate("document.getElementById('scrub').max") == "10"
-    layers = {c: page.get_attribute(c, "data-layers") for c in ("#scene", "#plot-x", "#plot-e")}
-    page.click("#play")
-    intervals = page.evaluate(
-        """() => new Promise((resolve) => {
-            const times = [];
-            const tick = (t) => { times.push(t); if (times.length < 61) requestAnimationFrame(tick); else resolve(times); };
-            requestAnimationFrame(tick);
-        })"""
-    )
-    page.click("#play")
-    gaps = sorted(b - a for a, b in itertools.pairwise(intervals))
-    median = gaps[len(gaps) // 2]
-    frame_ms = float(page.get_attribute("#scene", "data-frame-ms"))
-    assert frame_ms < 8.0, f"a frame takes {frame_ms} ms to draw"
-    assert median < 34.0, f"median frame interval {median:.1f} ms"
+    frame_ms, median, layers = _play_frames(w)
+    assert frame_ms <= FRAME_COST_RATIO * base_ms + FRAME_COST_SLACK_MS, f"a frame takes {frame_ms} ms to draw, {base_ms} ms for 101 points"
+    assert median <= FRAME_INTERVAL_RATIO * base_interval + FRAME_INTERVAL_SLACK_MS, f"median frame interval {median:.1f} ms"
     for canvas, count in layers.items():
         assert page.get_attribute(canvas, "data-layers") == count, f"{canvas} repainted its static layer while playing"
 
@@ -981,13 +1006,21 @@ def test_a_live_slider_reruns_and_the_animation_goes_on_from_the_same_time(open_
     sent: list[str] = []
     page.on("request", lambda r: "/simulate" in r.url and sent.append(r.url))
     page.focus("#spring_constant_n_per_m-live")
+    page.evaluate(KEY_TIMES_JS, "#spring_constant_n_per_m-live")
     for _ in range(40):
         page.keyboard.press("ArrowRight")
-    w.wait_run(2)
     k = page.input_value("#spring_constant_n_per_m")
     assert float(k) > 10.0  # the field follows the slider
     expect(page.locator("#results")).to_have_attribute("data-query", re.compile(rf"spring_constant_n_per_m={re.escape(k)}(&|$)"))
-    assert len(sent) <= 3, f"a burst of moves asks for a few runs, not one per step: {len(sent)}"
+    expect(page.locator("#results")).to_have_attribute("aria-busy", "false")
+    # A run starts once the keys pause for the debounce: a pause longer than it (a slow machine's keys) may start
+    # one more, and the run still in flight when the keys resume one more still.
+    times = page.evaluate("window.__keyTimes")
+    assert len(times) == 40
+    debounce_ms = page.evaluate("async () => (await import('/static/live.js')).LIVE_DEBOUNCE_MS")
+    pauses = sum(1 for a, b in itertools.pairwise(times) if b - a >= debounce_ms)
+    assert len(sent) <= 2 + 2 * pauses, f"a burst of moves asks for a few runs, not one per step: {len(sent)} ({pauses} pauses)"
+    assert len(sent) < 10
     # The final states are the service's for the new spring constant, and the clock has not gone back to 0.
     query = page.evaluate("document.getElementById('results').dataset.query")
     answer = _api(server, query)

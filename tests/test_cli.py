@@ -7,13 +7,19 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import httpx
 import pytest
 
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 START_TIMEOUT_S = 60.0  # a cold start compiles the numba kernels once
+# Warm-up (every kernel and route exercised before /readyz) is not what these tests are about; tests/test_kernels.py
+# and the container test start with it. Off, a server answers within its import time.
+NO_WARM_UP = {"VISCOSPRING_WARM_UP": "false"}
 
 
 def free_port() -> int:
@@ -39,7 +45,7 @@ def wait_healthy(url: str, process: subprocess.Popen) -> httpx.Response:
 @pytest.mark.parametrize("how", ["flags", "environment"])
 def test_python_m_app_serves_on_the_chosen_port(how: str) -> None:
     port = free_port()
-    env = {**os.environ}
+    env = {**os.environ, **NO_WARM_UP}
     args = [sys.executable, "-m", "app"]
     if how == "flags":
         args += ["--host", "127.0.0.1", "--port", str(port)]
@@ -92,11 +98,31 @@ def _start(port: int, *extra: str, env: dict[str, str] | None = None) -> subproc
     return subprocess.Popen(
         [sys.executable, "-m", "app", "--port", str(port), *extra],
         cwd=ROOT,
-        env={**os.environ, "VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", **(env or {})},
+        env={**os.environ, "VISCOSPRING_RATE_LIMIT_PER_MINUTE": "0", **NO_WARM_UP, **(env or {})},
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
+
+
+QUEUED_RUNS = 40
+ADMIT_TIMEOUT_S = 60.0  # every run must be in the queue (or running) before the signal, however slow the machine
+
+
+def _gauge(metrics: str, name: str) -> float:
+    line = next(line for line in metrics.splitlines() if line.startswith(f"{name} "))
+    return float(line.split()[1])
+
+
+def _wait_admitted(base: str, count: int, answered: Callable[[], int]) -> None:
+    """Until ``count`` computing requests have been answered or are waiting or running (the service's own gauges)."""
+    deadline = time.monotonic() + ADMIT_TIMEOUT_S
+    while time.monotonic() < deadline:
+        metrics = httpx.get(f"{base}/metrics", timeout=10.0).text
+        if answered() + _gauge(metrics, "viscospring_queue_waiting") + _gauge(metrics, "viscospring_running") >= count:
+            return
+        time.sleep(0.05)
+    pytest.fail(f"{count} runs were not admitted within {ADMIT_TIMEOUT_S:g} s")
 
 
 def test_sigterm_answers_the_queue_with_503_and_lets_the_running_finish() -> None:
@@ -120,10 +146,10 @@ def test_sigterm_answers_the_queue_with_503_and_lets_the_running_finish() -> Non
             except httpx.HTTPError as exc:
                 results.append(exc)
 
-        threads = [threading.Thread(target=call) for _ in range(40)]
+        threads = [threading.Thread(target=call) for _ in range(QUEUED_RUNS)]
         for thread in threads:
             thread.start()
-        time.sleep(1.0)
+        _wait_admitted(base, QUEUED_RUNS, lambda: len(results))
         process.send_signal(signal.SIGTERM)
         for thread in threads:
             thread.join(timeout=30.0)
@@ -132,7 +158,7 @@ def test_sigterm_answers_the_queue_with_503_and_lets_the_running_finish() -> Non
         if process.poll() is None:
             process.kill()
     statuses = [r.status_code for r in results if isinstance(r, httpx.Response)]
-    assert len(statuses) == 40, [r for r in results if not isinstance(r, httpx.Response)]
+    assert len(statuses) == QUEUED_RUNS, [r for r in results if not isinstance(r, httpx.Response)]
     assert set(statuses) <= {200, 503}, statuses
     assert statuses.count(200) >= 1
     assert statuses.count(503) >= 10

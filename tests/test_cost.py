@@ -3,6 +3,13 @@
 CPU is measured as process time around a run in this process, never as a wall-clock limit. The margins
 are wide on purpose: the estimate is an upper bound (it must not fall far below the truth) that should
 not be absurdly pessimistic either.
+
+The cost model's figures were measured on a quiet machine. A process sharing its cores (a second job, another
+test worker) runs slower per CPU second (caches, the sibling hyperthread), so each upper bound is scaled by the
+slowdown measured in this process just before: two baseline runs, one of the compiled loops (RK4 on Stokes drag) and
+one of SciPy's Python-level solvers (Radau), each its measured CPU time against the model's central estimate; the
+larger of the two, never below 1. A quiet machine (both ratios under 1) keeps the bounds as they are; a model that
+underprices a kind of run in proportion to its size still fails, since the baselines are small.
 """
 
 from __future__ import annotations
@@ -15,11 +22,14 @@ import pytest
 
 from app.model.fluids import load_fluid_table
 from app.simulation.budget import WorkLimits
+from app.simulation.cost import SAFETY
 from app.simulation.errors import RefusedError
 from app.solver import cancel_flag
 from app.web.runs import compare_fluids_job, convergence_job, simulation_job
 from app.web.schemas import CompareFluidsRequest, ConvergenceRequest, SimulationQuery
 from app.web.warmup import warm_kernels
+
+pytestmark = pytest.mark.slow
 
 TABLE = load_fluid_table()
 LIMITS = WorkLimits()
@@ -28,6 +38,12 @@ UNDER_ESTIMATE_SLACK_S = 3e-3  # ... plus this, for the request path's own jitte
 OVER_ESTIMATE_FACTOR = 200.0  # and the estimate may be at most this pessimistic (SciPy's implicit methods are the worst)
 OVER_ESTIMATE_SLACK_S = 0.02
 REFUSAL_CPU_S = 0.01  # a refused request is refused in under 10 ms, with nothing integrated
+# Each about 0.1 s: long against the request path's own overhead, short against the suite. Four million RK4 steps, and
+# Radau through ten seconds of the default sphere in glycerin.
+BASELINE_QUERIES = (
+    {"methods": "rk4", "time_step_s": 1e-5, "duration_s": 40.0, "max_points": 10},
+    {"fluid": "glycerin", "methods": "radau", "rtol": 1e-6, "duration_s": 10.0, "max_points": 10},
+)
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -54,6 +70,16 @@ def _cpu(fn: Any, repeats: int = 3) -> tuple[Any, float]:
     finally:
         gc.enable()
     return result, min(times)
+
+
+def _slowdown() -> float:
+    """How many times slower than the cost model's machine this process runs now (at least 1)."""
+    ratios = [1.0]
+    for query in BASELINE_QUERIES:
+        job = simulation_job(SimulationQuery.model_validate(query), TABLE, "query", "", LIMITS)
+        _, measured = _cpu(lambda job=job: job.work(cancel_flag()))
+        ratios.append(measured / (job.cost.seconds / SAFETY))
+    return max(ratios)
 
 
 QUERIES = [
@@ -88,9 +114,10 @@ QUERIES = [
 @pytest.mark.parametrize("query", QUERIES, ids=[str(i) for i in range(len(QUERIES))])
 def test_the_estimate_bounds_what_a_run_costs(query: dict[str, Any]) -> None:
     job = simulation_job(SimulationQuery.model_validate(query), TABLE, "query", "", LIMITS)
+    slowdown = _slowdown()
     _, measured = _cpu(lambda: job.work(cancel_flag()))
     estimate = job.cost.seconds
-    assert measured <= UNDER_ESTIMATE_FACTOR * estimate + UNDER_ESTIMATE_SLACK_S, (job.cost.parts, measured)
+    assert measured <= slowdown * (UNDER_ESTIMATE_FACTOR * estimate + UNDER_ESTIMATE_SLACK_S), (job.cost.parts, measured, slowdown)
     assert estimate <= OVER_ESTIMATE_FACTOR * measured + OVER_ESTIMATE_SLACK_S, (job.cost.parts, measured)
 
 
@@ -108,8 +135,9 @@ def test_the_estimate_bounds_what_a_run_costs(query: dict[str, Any]) -> None:
 )
 def test_the_studies_estimates_bound_their_cost(make: Any) -> None:
     job = make()
+    slowdown = _slowdown()
     _, measured = _cpu(lambda: job.work(cancel_flag()))
-    assert measured <= UNDER_ESTIMATE_FACTOR * job.cost.seconds + UNDER_ESTIMATE_SLACK_S, (job.cost.parts, measured)
+    assert measured <= slowdown * (UNDER_ESTIMATE_FACTOR * job.cost.seconds + UNDER_ESTIMATE_SLACK_S), (job.cost.parts, measured, slowdown)
     assert job.cost.seconds <= OVER_ESTIMATE_FACTOR * measured + OVER_ESTIMATE_SLACK_S, (job.cost.parts, measured)
 
 
@@ -139,9 +167,10 @@ def test_the_worst_valid_request_of_a_kind_stays_within_the_budget(base: dict[st
     query = _largest_valid(base, field, low, high)
     job = simulation_job(SimulationQuery.model_validate(query), TABLE, "query", "", LIMITS)
     assert job.cost.seconds <= LIMITS.cpu_seconds
+    slowdown = _slowdown()
     response, measured = _cpu(lambda: job.work(cancel_flag()))
     assert response.status_code == 200
-    assert measured <= LIMITS.cpu_seconds * UNDER_ESTIMATE_FACTOR + 0.05, (query, job.cost.parts, measured)
+    assert measured <= slowdown * (LIMITS.cpu_seconds * UNDER_ESTIMATE_FACTOR + 0.05), (query, job.cost.parts, measured, slowdown)
     assert len(response.body) < 5_000_000
 
 

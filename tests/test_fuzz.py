@@ -1,6 +1,6 @@
 """Schemathesis against the service's own OpenAPI schema, in process.
 
-Every operation of ``/openapi.json`` is fuzzed through the ASGI entry point ``app.main.app``
+Every operation of ``/openapi.json`` is fuzzed in process, through a service built as the rest of the suite builds it
 (middleware included) with every check Schemathesis has ("all"), in its examples, coverage
 and fuzzing phases, with positive and negative data, deterministically from a fixed seed:
 
@@ -21,6 +21,7 @@ fuzzing found, which is never tolerated) has a minimal replay at the end, marked
 from __future__ import annotations
 
 import collections
+import functools
 import json
 import os
 from collections.abc import Callable
@@ -40,8 +41,6 @@ from app.web.schemas import CUSTOM_FLUID
 
 from conftest import build_app
 
-# The fuzzing sends a few thousand requests from one address in a minute; the rate limit has its own tests.
-app = build_app()
 pytestmark = pytest.mark.fuzz
 
 SEED = int(os.environ.get("VISCOSPRING_FUZZ_SEED", "20240613"))
@@ -56,6 +55,17 @@ EXAMPLES_PER_FIELD = 5  # each query parameter or body property adds this many
 MAX_EXAMPLES = 120  # the largest operations (GET and POST /simulate, about 25 fields) reach this
 SOLVER_EXAMPLES = {"simulation": 60, "studies": 40}  # positive runs of the operations that solve, by OpenAPI tag
 MIN_SOLVED = 10  # valid requests per solver operation that must come back 200
+
+
+@functools.cache
+def fuzzed_app() -> Any:
+    """The service under fuzz, built on first use (not at collection): the rate limit off, as in the whole suite."""
+    return build_app()
+
+
+@functools.cache
+def openapi() -> dict[str, Any]:
+    return dict(fuzzed_app().openapi())
 
 
 def _config(mode: str, budget: dict[tuple[str, str], int]) -> schemathesis.Config:
@@ -79,30 +89,50 @@ def _config(mode: str, budget: dict[tuple[str, str], int]) -> schemathesis.Confi
 
 
 def _load(mode: str, budget: dict[tuple[str, str], int]) -> Any:
-    schema = schemathesis.openapi.from_asgi("/openapi.json", app, config=_config(mode, budget))
+    schema = schemathesis.openapi.from_asgi("/openapi.json", fuzzed_app(), config=_config(mode, budget))
     schema.config.checks.update(included_check_names=["all"])
     return schema
 
 
-def _inputs(operation: dict[str, Any], openapi: dict[str, Any]) -> int:
+def _inputs(operation: dict[str, Any], document: dict[str, Any]) -> int:
     """How many fields an operation takes: its parameters and the properties of its JSON body."""
     body = operation.get("requestBody", {}).get("content", {}).get("application/json", {}).get("schema", {})
     ref = body.get("$ref", "")
-    properties = openapi["components"]["schemas"][ref.rsplit("/", 1)[-1]].get("properties", {}) if ref else {}
+    properties = document["components"]["schemas"][ref.rsplit("/", 1)[-1]].get("properties", {}) if ref else {}
     return len(operation.get("parameters", [])) + len(properties)
 
 
-OPENAPI: dict[str, Any] = app.openapi()
-OPERATIONS = [(method.upper(), path, op) for path, item in OPENAPI["paths"].items() for method, op in item.items()]
-FUZZ_BUDGET = {
-    (method, path): min(MAX_EXAMPLES, BASE_EXAMPLES + EXAMPLES_PER_FIELD * _inputs(op, OPENAPI)) for method, path, op in OPERATIONS
-}
-SOLVER_BUDGET = {
-    (method, path): SOLVER_EXAMPLES[tag] for method, path, op in OPERATIONS for tag in op.get("tags", [])[:1] if tag in SOLVER_EXAMPLES
-}
-contract = _load("all", FUZZ_BUDGET)
-# `exclude`, not `include`: an include filter is OR-ed with the one the per-operation budgets install.
-solver_schema = _load("positive", SOLVER_BUDGET).exclude(path=sorted(set(OPENAPI["paths"]) - {path for _, path in SOLVER_BUDGET}))
+def operations() -> list[tuple[str, str, dict[str, Any]]]:
+    return [(method.upper(), path, op) for path, item in openapi()["paths"].items() for method, op in item.items()]
+
+
+def fuzz_budget() -> dict[tuple[str, str], int]:
+    return {
+        (method, path): min(MAX_EXAMPLES, BASE_EXAMPLES + EXAMPLES_PER_FIELD * _inputs(op, openapi())) for method, path, op in operations()
+    }
+
+
+def solver_budget() -> dict[tuple[str, str], int]:
+    """The positive runs of each operation that solves, by its first tag."""
+    tagged = ((method, path, op.get("tags", [])[:1]) for method, path, op in operations())
+    return {(method, path): SOLVER_EXAMPLES[tag] for method, path, tags in tagged for tag in tags if tag in SOLVER_EXAMPLES}
+
+
+@pytest.fixture(scope="module")
+def contract_schema() -> Any:
+    return _load("all", fuzz_budget())
+
+
+@pytest.fixture(scope="module")
+def solver_only_schema() -> Any:
+    budget = solver_budget()
+    # `exclude`, not `include`: an include filter is OR-ed with the one the per-operation budgets install.
+    return _load("positive", budget).exclude(path=sorted(set(openapi()["paths"]) - {path for _, path in budget}))
+
+
+# Loaded when the tests run, not at collection: deselected, the fuzzing costs nothing.
+contract = schemathesis.pytest.from_fixture("contract_schema")
+solver_schema = schemathesis.pytest.from_fixture("solver_only_schema")
 
 TABLE_FLUIDS = frozenset(load_fluid_table())
 INTEGER_FIELDS = ("max_points",)
@@ -161,7 +191,7 @@ def _refusal_kind(item: dict[str, Any], case: Any = None) -> str | None:
 
 def _documented_methods(path: str) -> set[str]:
     methods = ("get", "post", "put", "patch", "delete", "head", "options")
-    return {method.upper() for method in OPENAPI["paths"].get(path, {}) if method in methods}
+    return {method.upper() for method in openapi()["paths"].get(path, {}) if method in methods}
 
 
 # --- Known failures ---------------------------------------------------------------------------
@@ -321,12 +351,12 @@ def test_every_operation_fuzzed_with_enough_cases() -> None:
         f"contract statuses: {dict(sorted(STATUSES.items()))}\nsolver statuses: {dict(sorted(SOLVER_STATUSES.items()))}"
     )
     print(f"\n{summary}")
-    operations = {f"{method} {path}" for path, item in OPENAPI["paths"].items() for method in map(str.upper, item)}
-    budgeted = {f"{method} {path}" for method, path in FUZZ_BUDGET}
+    operations = {f"{method} {path}" for path, item in openapi()["paths"].items() for method in map(str.upper, item)}
+    budgeted = {f"{method} {path}" for method, path in fuzz_budget()}
     assert operations == budgeted, f"give every operation a fuzzing budget: schema {sorted(operations)}, budgets {sorted(budgeted)}"
     assert set(CASES) == operations, f"not fuzzed: {sorted(operations - set(CASES))}"
     assert total >= MIN_TOTAL_CASES, f"only {total} generated cases across all operations\n{summary}"
-    for method, path in SOLVER_BUDGET:
+    for method, path in solver_budget():
         assert SOLVER_STATUSES[(f"{method} {path}", 200)] >= MIN_SOLVED, f"{method} {path}: too few valid requests were solved\n{summary}"
     assert not [key for key in STATUSES | SOLVER_STATUSES if key[1] >= 500], summary
 
@@ -338,7 +368,7 @@ def send(method: str, path: str, **kwargs: Any) -> httpx.Response:
     """One request through the ASGI entry point; an exception in the app comes back as the 500 a client would get."""
 
     async def request() -> httpx.Response:
-        transport = httpx.ASGITransport(app=app, raise_app_exceptions=False)
+        transport = httpx.ASGITransport(app=fuzzed_app(), raise_app_exceptions=False)
         async with httpx.AsyncClient(transport=transport, base_url="http://testserver") as client:
             return await client.request(method, path, **kwargs)
 
@@ -347,15 +377,15 @@ def send(method: str, path: str, **kwargs: Any) -> httpx.Response:
 
 def _schema_accepts(fragment: dict[str, Any], value: Any) -> bool:
     """Whether ``value`` is valid by a schema fragment of ``/openapi.json`` (its ``#/components`` references resolved)."""
-    return jsonschema.Draft202012Validator({**fragment, "components": OPENAPI["components"]}).is_valid(value)
+    return jsonschema.Draft202012Validator({**fragment, "components": openapi()["components"]}).is_valid(value)
 
 
 def _body_schema_accepts(path: str, body: dict[str, Any]) -> bool:
-    return _schema_accepts(OPENAPI["paths"][path]["post"]["requestBody"]["content"]["application/json"]["schema"], body)
+    return _schema_accepts(openapi()["paths"][path]["post"]["requestBody"]["content"]["application/json"]["schema"], body)
 
 
 def _query_schema_accepts(path: str, query: dict[str, Any]) -> bool:
-    parameters = {p["name"]: p["schema"] for p in OPENAPI["paths"][path]["get"]["parameters"] if p["in"] == "query"}
+    parameters = {p["name"]: p["schema"] for p in openapi()["paths"][path]["get"]["parameters"] if p["in"] == "query"}
     return all(name in parameters and _schema_accepts(parameters[name], value) for name, value in query.items())
 
 
@@ -403,7 +433,7 @@ def replay_fz3() -> None:
 def replay_fz4() -> None:
     for path in ("/simulate", "/convergence", "/compare-fluids"):
         response = send("POST", path, content=b"\xff", headers={"content-type": "application/json"})
-        documented = {int(code) for code in OPENAPI["paths"][path]["post"]["responses"]}
+        documented = {int(code) for code in openapi()["paths"][path]["post"]["responses"]}
         assert response.status_code in documented, f"POST {path} with a non-UTF-8 body: {response.status_code} {response.text}"
 
 

@@ -10,6 +10,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # each test starts Python processes that compile kernels
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # One explicit Euler step from (x0, v0) gives the acceleration the compiled loop computed: a = (v1 - v0) / h.

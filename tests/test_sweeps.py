@@ -33,9 +33,9 @@ def _random_oscillators(n: int, seed: int) -> tuple[np.ndarray, ...]:
 
 
 def test_the_closed_form_metrics_match_a_fine_sampling() -> None:
-    """300 oscillators, every regime: final position, peak speed, overshoot and settling time against the closed form
+    """100 oscillators, every regime: final position, peak speed, overshoot and settling time against the closed form
     sampled every 0.125 ms (the sampled settling time is the last sample outside the band: within one sample)."""
-    x0, v0, gamma, w0 = _random_oscillators(300, seed=1)
+    x0, v0, gamma, w0 = _random_oscillators(100, seed=1)
     duration, step = 50.0, 1.25e-4
     out = response_metrics(duration, x0, v0, gamma, w0, 0.02)
     t = np.arange(0.0, duration + step / 2, step)

@@ -171,7 +171,8 @@ def motion_m(system: SphereOnSpring, tau_s: np.ndarray, step_s: float, cancel: n
     h = times[k + 1] - times[k]
     s = (tau_s - times[k]) / h
     h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-    return h00 * x[k] + h10 * h * v[k] + h01 * x[k + 1] + h11 * h * v[k + 1]
+    positions: np.ndarray = h00 * x[k] + h10 * h * v[k] + h01 * x[k + 1] + h11 * h * v[k + 1]
+    return positions
 
 
 def with_values(system: SphereOnSpring, values: dict[str, float]) -> SphereOnSpring:
@@ -401,7 +402,7 @@ def fit(problem: FitProblem, max_evaluations: int, cancel: np.ndarray | None = N
         nonlocal evaluations
         evaluations += 1
         model = model_positions(problem, dict(zip(names, p.tolist(), strict=True)), step, cancel)
-        r = model - measurement.x_m
+        r: np.ndarray = model - measurement.x_m
         return r / sigma if sigma is not None else r
 
     if problem.points <= len(names):

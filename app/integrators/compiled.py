@@ -33,10 +33,11 @@ import types as pytypes
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
+from typing import Any, Protocol
 
 import numba as nb
 import numpy as np
+import numpy.typing as npt
 from numba import config, types
 
 ACCELERATION_SIGNATURE = types.float64(types.float64, types.float64, types.float64, types.float64[::1])
@@ -58,6 +59,22 @@ AccelerationFunction = Callable[..., float]
 AuxiliaryFunction = Callable[..., None]
 Kernel = Any
 """A numba dispatcher: called like the Python function it compiles; numba gives it no static type."""
+FloatArray = npt.NDArray[np.float64]
+"""A ``float64`` array as a kernel template takes it (its numba signature gives the dimensions and the layout)."""
+
+
+class FloatVector(Protocol):
+    """A ``float64[::1]`` as an acceleration reads and writes it: its size and its elements, floats.
+
+    An ``NDArray[np.float64]`` is one; numpy's stubs type its elements as ``Any``, which this says more precisely.
+    """
+
+    @property
+    def size(self) -> int: ...
+
+    def __getitem__(self, index: int, /) -> float: ...
+
+    def __setitem__(self, index: int, value: float, /) -> None: ...
 
 
 @dataclass(frozen=True, eq=False)

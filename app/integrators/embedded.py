@@ -20,11 +20,12 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+import numpy.typing as npt
 from numba import types
 
 from app.integrators import dop853_coefficients
 from app.integrators.base import EvaluationLimitError, Trajectory
-from app.integrators.compiled import ACCELERATION, Dynamics, specialise
+from app.integrators.compiled import ACCELERATION, Dynamics, FloatArray, specialise
 from app.integrators.fixed_step import RunCancelledError, cancel_flag
 
 SAFETY = 0.9  # SciPy's safety factor on the optimal step
@@ -175,30 +176,30 @@ LOOP_SIGNATURE = types.Tuple((types.float64, types.float64, types.int64, types.i
 )
 
 
-def embedded_rk_loop(  # noqa: ANN201
-    params,
-    x0,
-    v0,
-    t_bound,
-    t_eval,
-    rtol,
-    atol_x,
-    atol_v,
-    error_estimator_order,
-    dense_kind,
-    max_evaluations,
-    c,
-    a,
-    b,
-    e,
-    e3,
-    dense,
-    a_extra,
-    c_extra,
-    out_x,
-    out_v,
-    cancel,
-):
+def embedded_rk_loop(
+    params: FloatArray,
+    x0: float,
+    v0: float,
+    t_bound: float,
+    t_eval: FloatArray,
+    rtol: float,
+    atol_x: float,
+    atol_v: float,
+    error_estimator_order: int,
+    dense_kind: int,
+    max_evaluations: int,
+    c: FloatArray,
+    a: FloatArray,
+    b: FloatArray,
+    e: FloatArray,
+    e3: FloatArray,
+    dense: FloatArray,
+    a_extra: FloatArray,
+    c_extra: FloatArray,
+    out_x: FloatArray,
+    out_v: FloatArray,
+    cancel: npt.NDArray[np.uint8],
+) -> tuple[float, float, int, int, int, int]:
     """SciPy's adaptive RK loop for ``y = [x, v]`` (a template: see :func:`integrate_embedded`).
 
     Returns ``(x, v, accepted, rejected, evaluations, status)``.

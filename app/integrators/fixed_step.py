@@ -14,10 +14,11 @@ from functools import cached_property
 
 import numba as nb
 import numpy as np
+import numpy.typing as npt
 from numba import types
 
 from app.integrators.base import Trajectory
-from app.integrators.compiled import ACCELERATION, AUXILIARY, Dynamics, specialise
+from app.integrators.compiled import ACCELERATION, AUXILIARY, Dynamics, FloatArray, specialise
 from app.integrators.tableau import ButcherTableau
 
 # A decaying state's magnitude below this is set to zero, every CANCEL_CHECK_STEPS steps: far below any physical length
@@ -124,7 +125,24 @@ LOOP_SIGNATURE = types.Tuple((types.float64, types.float64, types.int64))(
 )
 
 
-def fixed_step_loop(params, x0, v0, h, n_full, h_last, stride, blowup, a, b, b_pos, c, evaluated, out_x, out_v, cancel):  # noqa: ANN201
+def fixed_step_loop(
+    params: FloatArray,
+    x0: float,
+    v0: float,
+    h: float,
+    n_full: int,
+    h_last: float,
+    stride: int,
+    blowup: float,
+    a: FloatArray,
+    b: FloatArray,
+    b_pos: FloatArray,
+    c: FloatArray,
+    evaluated: npt.NDArray[np.bool_],
+    out_x: FloatArray,
+    out_v: FloatArray,
+    cancel: npt.NDArray[np.uint8],
+) -> tuple[float, float, int]:
     """Run the tableau; keep every ``stride``-th state in ``out_x``/``out_v``.
 
     Returns ``(x, v, diverged_at_step)``: 0 when the run ended, -1 when ``cancel[0]`` was set (checked
@@ -189,7 +207,25 @@ MEMORY_LOOP_SIGNATURE = types.Tuple((types.float64, types.float64, types.int64))
 )
 
 
-def fixed_step_memory_loop(params, x0, v0, z0, h, n_full, h_last, stride, blowup, a, b, b_pos, c, evaluated, out_x, out_v, cancel):  # noqa: ANN201
+def fixed_step_memory_loop(
+    params: FloatArray,
+    x0: float,
+    v0: float,
+    z0: FloatArray,
+    h: float,
+    n_full: int,
+    h_last: float,
+    stride: int,
+    blowup: float,
+    a: FloatArray,
+    b: FloatArray,
+    b_pos: FloatArray,
+    c: FloatArray,
+    evaluated: npt.NDArray[np.bool_],
+    out_x: FloatArray,
+    out_v: FloatArray,
+    cancel: npt.NDArray[np.uint8],
+) -> tuple[float, float, int]:
     """:func:`fixed_step_loop` for ``[x, v, z]``: ``x' = v``, ``v' = a(t, x, v, z)``, ``z' = auxiliary(t, x, v, a, z)``.
 
     ``x`` takes the position weights, ``v`` and ``z`` the velocity's (so a partitioned tableau stays one).
@@ -265,7 +301,23 @@ BATCH_SIGNATURE = types.void(
 )
 
 
-def fixed_step_batch(params, x0, v0, t_end, h, blowup, a, b, b_pos, c, evaluated, centre, fraction, out, cancel):  # noqa: ANN201
+def fixed_step_batch(
+    params: FloatArray,
+    x0: FloatArray,
+    v0: FloatArray,
+    t_end: float,
+    h: FloatArray,
+    blowup: float,
+    a: FloatArray,
+    b: FloatArray,
+    b_pos: FloatArray,
+    c: FloatArray,
+    evaluated: npt.NDArray[np.bool_],
+    centre: FloatArray,
+    fraction: float,
+    out: FloatArray,
+    cancel: npt.NDArray[np.uint8],
+) -> None:
     """Integrate case ``i`` (parameters ``params[i]``) with steps ``h[i]`` to ``t_end``, watching ``x`` about ``centre[i]``.
 
     ``out[i] = [x, v, peak |v|, diverged step or 0, settling time, overshoot]``: the time after which

@@ -61,7 +61,8 @@ def is_stable(tableau: ButcherTableau, h: float, s: float, d: float) -> bool:
     (m00, m01), (m10, m11) = step_matrix(tableau, Fraction(h), Fraction(s), Fraction(d))
     det = m00 * m11 - m01 * m10
     trace = m00 + m11
-    return abs(det) <= 1 and abs(trace) <= 1 + det
+    stable: bool = abs(det) <= 1 and abs(trace) <= 1 + det
+    return stable
 
 
 def largest_stable_step(tableau: ButcherTableau, h: float, s: float, d: float) -> float | None:

@@ -128,7 +128,14 @@ class ButcherTableau:
 
 
 def _tableau(
-    name: str, order: int, c: tuple, a: tuple, b: tuple, b_position: tuple | None = None, label: str = "", description: str = ""
+    name: str,
+    order: int,
+    c: tuple[str | int, ...],
+    a: tuple[tuple[str | int, ...], ...],
+    b: tuple[str | int, ...],
+    b_position: tuple[str | int, ...] | None = None,
+    label: str = "",
+    description: str = "",
 ) -> ButcherTableau:
     return ButcherTableau(
         name=name,

@@ -37,6 +37,7 @@ from functools import cached_property
 
 import mpmath
 import numpy as np
+import numpy.typing as npt
 from scipy.special import wofz
 
 ROOT_DIGITS = 40  # digits of the roots and residues: a near-double root's residues (~1/separation) cancel to this
@@ -54,7 +55,7 @@ class BassetOscillator:
     stiffness_n_per_m: float
 
     @cached_property
-    def _roots_and_residues(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _roots_and_residues(self) -> tuple[npt.NDArray[np.complex128], npt.NDArray[np.complex128], npt.NDArray[np.complex128]]:
         """``(z_j, R_j per unit y0, R_j per unit v0)``: the roots of ``P`` and the residues of ``Y`` at them."""
         m, b, c, k = self.inertia_kg, self.history_kg_per_sqrt_s, self.damping_kg_per_s, self.stiffness_n_per_m
         with mpmath.workdps(ROOT_DIGITS):
@@ -66,12 +67,12 @@ class BassetOscillator:
         return as_complex[0], as_complex[1], as_complex[2]
 
     @property
-    def roots(self) -> np.ndarray:
+    def roots(self) -> npt.NDArray[np.complex128]:
         """The four roots ``z`` of ``P(z) = M z^4 + b z^3 + c z^2 + k`` (``z = sqrt(s)``)."""
         return self._roots_and_residues[0]
 
     @cached_property
-    def poles_per_s(self) -> np.ndarray:
+    def poles_per_s(self) -> npt.NDArray[np.complex128]:
         """The poles ``s_j = z_j^2`` of the motion's transform on the principal sheet (``Re z_j > 0``), slowest decay first.
 
         A complex pair is an oscillation ``e^{Re s t} cos(Im s t + phase)``; a real pole a plain exponential.

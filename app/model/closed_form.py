@@ -96,4 +96,5 @@ def peak_speeds(duration_s: float, x0: npt.ArrayLike, v0: npt.ArrayLike, gamma: 
     first = np.minimum(speed_extremum_time(x0, v0, gamma, w0), duration_s)
     times = np.stack([np.zeros_like(first), first, np.full_like(first, duration_s)], axis=1)
     speeds = np.abs(free_motion(times, x0[:, None], v0[:, None], gamma[:, None], w0[:, None])[1])
-    return np.nanmax(speeds, axis=1)
+    peaks: np.ndarray = np.nanmax(speeds, axis=1)
+    return peaks

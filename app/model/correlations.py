@@ -49,7 +49,8 @@ def glycerol_water_viscosity_pa_s(temperature_c: float, mass_fraction: float) ->
     a = 0.705 - 0.0017 * t
     b = (4.9 + 0.036 * t) * a**2.5
     alpha = 1.0 - c + a * b * c * (1.0 - c) / (a * c + b * (1.0 - c))
-    return water_viscosity_cheng_pa_s(t) ** alpha * glycerol_viscosity_cheng_pa_s(t) ** (1.0 - alpha)
+    viscosity: float = water_viscosity_cheng_pa_s(t) ** alpha * glycerol_viscosity_cheng_pa_s(t) ** (1.0 - alpha)
+    return viscosity
 
 
 def glycerol_water_density_kg_m3(temperature_c: float, mass_fraction: float) -> float:
@@ -61,7 +62,8 @@ def glycerol_water_density_kg_m3(temperature_c: float, mass_fraction: float) -> 
     rho_w = 1000.0 * (1.0 - abs((t - 3.98) / 615.0) ** 1.71)
     kappa = 1.78e-6 * t * t - 1.82e-4 * t + 1.41e-2
     ideal = rho_g * rho_w / (rho_w * c + rho_g * (1.0 - c))
-    return (1.0 + kappa * math.sin(c**1.31 * math.pi) ** 0.81) * ideal
+    density: float = (1.0 + kappa * math.sin(c**1.31 * math.pi) ** 0.81) * ideal
+    return density
 
 
 @dataclass(frozen=True)
@@ -121,7 +123,8 @@ def _vogel(c: Sequence[float], t_k: float) -> float:
 
 def _power(c: Sequence[float], t_k: float) -> float:
     """Viswanath and Natarajan's two-term exponential form: ``eta = A T^B`` [Pa s], T in K."""
-    return c[0] * t_k ** c[1]
+    viscosity: float = c[0] * t_k ** c[1]
+    return viscosity
 
 
 def _dippr101(c: Sequence[float], t_k: float) -> float:
@@ -136,7 +139,8 @@ def _linear_density(c: Sequence[float], t_k: float) -> float:
 
 def _dippr105(c: Sequence[float], t_k: float) -> float:
     """DIPPR equation 105: ``rho = M A / B^(1 + (1 - T / C)^D)`` [kg/m^3], A in kmol/m^3, T in K, M in kg/kmol."""
-    return c[4] * c[0] / c[1] ** (1.0 + (1.0 - t_k / c[2]) ** c[3])
+    density: float = c[4] * c[0] / c[1] ** (1.0 + (1.0 - t_k / c[2]) ** c[3])
+    return density
 
 
 Form = Callable[[Sequence[float], float], float]

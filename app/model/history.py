@@ -69,7 +69,8 @@ class HistoryModes:
     def kernel(self, u: np.ndarray) -> np.ndarray:
         """The modes' approximation of ``u^(-1/2)`` at lags ``u`` [s]."""
         u = np.asarray(u, dtype=np.float64)
-        return self.constant_per_sqrt_s + np.exp(-np.multiply.outer(u, self.rates_per_s)) @ self.weights
+        approximation: np.ndarray = self.constant_per_sqrt_s + np.exp(-np.multiply.outer(u, self.rates_per_s)) @ self.weights
+        return approximation
 
     @cached_property
     def near_field_s(self) -> float:

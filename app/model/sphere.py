@@ -72,7 +72,7 @@ def spring_fundamental_ratio(mass_kg: float, spring_mass_kg: float) -> float:
     mu = spring_mass_kg / mass_kg
     if mu < LIGHT_SPRING_RATIO:
         return 1.0
-    beta = brentq(lambda b: b * math.tan(b) - mu, 1e-12, 0.5 * math.pi - 1e-15)
+    beta: float = brentq(lambda b: b * math.tan(b) - mu, 1e-12, 0.5 * math.pi - 1e-15)
     return beta * math.sqrt((1.0 + mu / 3.0) / mu)
 
 

@@ -110,7 +110,7 @@ def adaptive_steps(method: solver.AdaptiveMethod, system: SphereOnSpring, durati
     active, rest = _cycles(system, duration_s, atol)
     if not method.decayed_step_scale:  # no model of the decayed motion: follow it as closely as the live one
         active, rest = active + rest, 0.0
-    accuracy = method.steps_per_cycle * active * rtol ** (-method.tolerance_exponent)
+    accuracy: float = method.steps_per_cycle * active * rtol ** (-method.tolerance_exponent)
     if rest:
         accuracy += rest * 2.0 * math.pi / (method.decayed_step_scale * rtol**method.decayed_step_exponent)
     if system.drag_law.nonsmooth_speeds_m_per_s(system):

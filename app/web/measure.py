@@ -30,9 +30,10 @@ from app.simulation.cost import (
 )
 from app.simulation.errors import RefusedError
 from app.web import bounds
+from app.web.choices import Identifier
 from app.web.responses import FastJSONResponse
 from app.web.runs import FluidTable, Job, fluid_at, unknown_fluid
-from app.web.schemas import CUSTOM_FLUID, Identifier, SphereFields, StrictModel, mass_fraction_field, quantity, temperature_field
+from app.web.schemas import CUSTOM_FLUID, SphereFields, StrictModel, mass_fraction_field, quantity, temperature_field
 
 MIN_FIT_POINTS = 5  # fewer points than this cannot carry four unknowns and a residual
 MAX_FIT_POINTS = 100_000  # a phone at 240 fps for seven minutes; the fit's cost grows with it

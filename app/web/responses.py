@@ -52,12 +52,12 @@ def _cell(value: float) -> str:
 def on_shared_grid(values: Any, result: dict[str, Any], t_s: np.ndarray) -> np.ndarray:
     """A method's array on the run's shared grid ``t_s``: a method with its own coarser ``t_s`` fills the rows of its
     own times (which are times of the shared grid), NaN between."""
-    values = np.asarray(values, dtype=np.float64)
+    array = np.asarray(values, dtype=np.float64)
     own = result.get("t_s")
     if own is None:
-        return values
+        return array
     out = np.full(t_s.size, np.nan)
-    out[np.searchsorted(t_s, np.asarray(own, dtype=np.float64))] = values
+    out[np.searchsorted(t_s, np.asarray(own, dtype=np.float64))] = array
     return out
 
 

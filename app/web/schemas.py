@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationInfo, field_validator
-from pydantic.json_schema import JsonDict
+from pydantic.config import JsonDict
 
 from app.model.containers import CONTAINERS, UNBOUNDED, Placement
 from app.model.drag import DEFAULT_DRAG_LAW, DRAG_LAWS

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Build the image with podman where no registry is reachable: a Debian base made locally by debootstrap
 # (once; it is reused while `podman image exists` says so), then the Dockerfile on top of it.
+# The image is also tagged by a digest of its build context (the files .dockerignore lets in); when an image
+# with that digest exists, it is tagged again and nothing is built.
 #
 #   deploy/container/build.sh [TAG]        (default tag viscospring:test)
 #
@@ -22,6 +24,19 @@ if ! podman image exists "$BASE"; then
   rm -rf "$ROOTFS"
 fi
 
+# The build context as the Dockerfile copies it: every file .dockerignore does not exclude, names and contents.
+context_digest() {
+  find Dockerfile pyproject.toml constraints.txt README.md app -type f \
+      ! -path '*/__pycache__/*' ! -name '*.py[cod]' ! -name '*.nbi' ! -name '*.nbc' -print0 \
+    | LC_ALL=C sort -z | xargs -0 sha256sum | sha256sum | cut -c1-16
+}
+CONTEXT_TAG="localhost/viscospring:context-$(context_digest)"
+if podman image exists "$CONTEXT_TAG"; then
+  podman tag "$CONTEXT_TAG" "$TAG"
+  echo "build.sh: $CONTEXT_TAG exists (same build context); tagged $TAG, nothing built"
+  exit 0
+fi
+
 podman --runtime runc build --format docker --network host \
   --volume "$CERTS:$CERTS:ro" --env "PIP_CERT=$CERTS" \
-  --build-arg "BASE_IMAGE=$BASE" -t "$TAG" .
+  --build-arg "BASE_IMAGE=$BASE" -t "$TAG" -t "$CONTEXT_TAG" .

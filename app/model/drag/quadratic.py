@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from app.integrators.compiled import Dynamics
+from app.integrators.compiled import Dynamics, FloatVector
 from app.model.constants import DRAG_CRISIS_REYNOLDS
 from app.model.drag.base import P_CONSTANT, P_DRAG, P_STIFFNESS, DragLaw
 
@@ -22,7 +22,7 @@ NEWTON_REYNOLDS_MIN = 1e3  # below this the viscous drag a constant C_d leaves o
 P_QUADRATIC = P_DRAG  # 1/2 rho_f C_d pi r^2 / m_eff [1/m]
 
 
-def quadratic_acceleration(t, x, v, p):  # noqa: ANN001, ANN201, ARG001
+def quadratic_acceleration(t: float, x: float, v: float, p: FloatVector) -> float:  # noqa: ARG001
     """``a = -(k/m_eff) x - (1/2 rho_f C_d pi r^2 / m_eff) |v| v + (m - rho_f V) g / m_eff``."""
     return -p[P_STIFFNESS] * x - p[P_QUADRATIC] * abs(v) * v + p[P_CONSTANT]
 
@@ -52,8 +52,8 @@ class Quadratic(DragLaw):
         return (quadratic_coefficient_kg_per_m(system, system.drag_coefficient_cd) / system.effective_mass_kg,)
 
     def force_n(self, system: SphereOnSpring, v: np.ndarray) -> np.ndarray:
-        v = np.asarray(v, dtype=np.float64)
-        return quadratic_coefficient_kg_per_m(system, system.drag_coefficient_cd) * np.abs(v) * v
+        velocity = np.asarray(v, dtype=np.float64)
+        return quadratic_coefficient_kg_per_m(system, system.drag_coefficient_cd) * np.abs(velocity) * velocity
 
     def slope_at_rest_kg_per_s(self, system: SphereOnSpring) -> float:  # noqa: ARG002
         return 0.0

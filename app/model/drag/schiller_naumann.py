@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from app.integrators.compiled import Dynamics
+from app.integrators.compiled import Dynamics, FloatVector
 from app.model.constants import DRAG_CRISIS_REYNOLDS
 from app.model.drag.base import P_CONSTANT, P_DRAG, P_STIFFNESS, DragLaw
 from app.model.drag.quadratic import quadratic_coefficient_kg_per_m
@@ -32,7 +32,7 @@ P_QUADRATIC = P_DRAG + 1  # 1/2 rho_f 0.44 pi r^2 / m_eff [1/m]
 P_RE_PER_SPEED = P_DRAG + 2  # rho_f 2r / eta [s/m]; infinite in an inviscid fluid
 
 
-def schiller_naumann_acceleration(t, x, v, p):  # noqa: ANN001, ANN201, ARG001
+def schiller_naumann_acceleration(t: float, x: float, v: float, p: FloatVector) -> float:  # noqa: ARG001
     """``a = -(k/m_eff) x - F(v)/m_eff + (m - rho_f V) g / m_eff`` with the Schiller-Naumann force."""
     speed = abs(v)
     reynolds = p[P_RE_PER_SPEED] * speed
@@ -77,12 +77,12 @@ class SchillerNaumann(DragLaw):
         )
 
     def force_n(self, system: SphereOnSpring, v: np.ndarray) -> np.ndarray:
-        v = np.asarray(v, dtype=np.float64)
-        speed = np.abs(v)
+        velocity = np.asarray(v, dtype=np.float64)
+        speed = np.abs(velocity)
         with np.errstate(invalid="ignore", over="ignore"):
             reynolds = _reynolds_per_speed(system) * speed
-            low = stokes_coefficient_kg_per_s(system) * v * (1.0 + 0.15 * reynolds**0.687)
-        high = quadratic_coefficient_kg_per_m(system, NEWTON_DRAG_COEFFICIENT) * speed * v
+            low = stokes_coefficient_kg_per_s(system) * velocity * (1.0 + 0.15 * reynolds**0.687)
+        high = quadratic_coefficient_kg_per_m(system, NEWTON_DRAG_COEFFICIENT) * speed * velocity
         return np.where(reynolds < RE_MAX, low, high)
 
     def slope_at_rest_kg_per_s(self, system: SphereOnSpring) -> float:

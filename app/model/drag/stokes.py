@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from app.integrators.compiled import Dynamics
+from app.integrators.compiled import Dynamics, FloatVector
 from app.model.constants import UNSTEADY_EFFECT_THRESHOLD
 from app.model.drag.base import P_CONSTANT, P_DRAG, P_STIFFNESS, DragLaw, LawState
 
@@ -22,7 +22,7 @@ STOKES_REYNOLDS_LIMIT = 1.0  # Stokes drag is accurate only for Re below about 1
 P_DAMPING = P_DRAG  # c / m_eff [1/s]
 
 
-def linear_acceleration(t, x, v, p):  # noqa: ANN001, ANN201, ARG001
+def linear_acceleration(t: float, x: float, v: float, p: FloatVector) -> float:  # noqa: ARG001
     """``a = -(k/m_eff) x - (c/m_eff) v + (m - rho_f V) g / m_eff`` for any linear damping c."""
     return -p[P_STIFFNESS] * x - p[P_DAMPING] * v + p[P_CONSTANT]
 

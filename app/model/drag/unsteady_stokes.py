@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from app.integrators.compiled import Dynamics
+from app.integrators.compiled import Dynamics, FloatVector
 from app.model.basset import BassetOscillator
 from app.model.constants import UNSTEADY_EFFECT_THRESHOLD
 from app.model.drag.base import P_CONSTANT, P_STIFFNESS, DragLaw, LawState
@@ -43,7 +43,7 @@ MAX_PEAK_SAMPLES = 100_001  # a bound on that search (a fast spring over a long 
 CREEPING_DAMPING_RATIO = 0.9
 
 
-def history_acceleration(t, x, v, z, p):  # noqa: ANN001, ANN201, ARG001
+def history_acceleration(t: float, x: float, v: float, z: FloatVector, p: FloatVector) -> float:  # noqa: ARG001
     """``x'' = -(k/M') x - ((c + beta w_0)/M') v - sum_j (beta w_j/M') g_j + (m - rho_f V) g / M'``, ``M' = M + m_near``."""
     n = z.size
     history = 0.0
@@ -52,7 +52,7 @@ def history_acceleration(t, x, v, z, p):  # noqa: ANN001, ANN201, ARG001
     return -p[P_STIFFNESS] * x - p[P_HISTORY_DAMPING] * v - history + p[P_CONSTANT]
 
 
-def history_modes(t, x, v, a, z, p, dz):  # noqa: ANN001, ANN201, ARG001
+def history_modes(t: float, x: float, v: float, a: float, z: FloatVector, p: FloatVector, dz: FloatVector) -> None:  # noqa: ARG001
     """``g_j' = x'' - a_j g_j``: each mode follows the acceleration with its own memory ``1/a_j``."""
     n = z.size
     for j in range(n):
