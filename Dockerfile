@@ -4,7 +4,7 @@
 #   docker run --rm -p 8000:8000 --read-only --tmpfs /tmp viscospring
 #
 # The base is a build argument: any Debian-like image with Python 3.11 or newer and its venv module
-# (the default, or a locally made one where no registry is reachable; see README, "Container").
+# (the default, or a locally made one where no registry is reachable; see docs/serving.md, "Container").
 ARG BASE_IMAGE=python:3.11-slim
 FROM ${BASE_IMAGE}
 

@@ -3,7 +3,7 @@
 ``python -m app sweep|uncertainty SPEC.json --output OUT.parquet [--scheduler ADDRESS]`` runs a study instead (:mod:`app.scale`).
 
 One process by default; ``--workers N`` runs N (each with its own compute queue, CPU quotas and
-request buckets: see README, "Serving"). uvicorn's own ``X-Forwarded-For`` handling is off: the app
+request buckets: see docs/serving.md). uvicorn's own ``X-Forwarded-For`` handling is off: the app
 believes that header only from ``VISCOSPRING_TRUSTED_PROXIES``.
 """
 

@@ -125,14 +125,28 @@ def contract_schema() -> Any:
 
 @pytest.fixture(scope="module")
 def solver_only_schema() -> Any:
-    budget = solver_budget()
-    # `exclude`, not `include`: an include filter is OR-ed with the one the per-operation budgets install.
-    return _load("positive", budget).exclude(path=sorted(set(openapi()["paths"]) - {path for _, path in budget}))
+    return _load("positive", solver_budget())
+
+
+def _not_solving(ctx: Any) -> bool:
+    """An operation whose first tag is not one of the solving ones."""
+    tags = list(ctx.operation.tags or [])
+    return not tags or tags[0] not in SOLVER_EXAMPLES
+
+
+@pytest.fixture(autouse=True)
+def _node_id_for_subtests(request: pytest.FixtureRequest) -> None:
+    """Schemathesis's lazy schemas (4.x) read and set ``Node._nodeid`` to name each operation's subtest; pytest 9
+    keeps the id elsewhere, so the attribute is given here (its renaming then only affects Schemathesis's own report)."""
+    if not hasattr(request.node, "_nodeid"):
+        request.node._nodeid = request.node.nodeid
 
 
 # Loaded when the tests run, not at collection: deselected, the fuzzing costs nothing.
 contract = schemathesis.pytest.from_fixture("contract_schema")
-solver_schema = schemathesis.pytest.from_fixture("solver_only_schema")
+# `exclude`, not `include`: an include filter is OR-ed with the one the per-operation budgets install; and on the lazy
+# schema, since a lazy schema's own filters replace those of the schema its fixture returns.
+solver_schema = schemathesis.pytest.from_fixture("solver_only_schema").exclude(func=_not_solving)
 
 TABLE_FLUIDS = frozenset(load_fluid_table())
 INTEGER_FIELDS = ("max_points",)

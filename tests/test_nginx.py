@@ -1,4 +1,4 @@
-"""Debian's nginx in front of ``python -m app``, as the README recommends for a public server.
+"""Debian's nginx in front of ``python -m app``, as docs/serving.md recommends for a public server.
 
 1,000 slowloris connections (headers sent a byte at a time, never finished) from one address while a
 normal client from another keeps asking for ``/healthz`` and ``/simulate``: the normal client is answered

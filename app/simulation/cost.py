@@ -10,8 +10,8 @@ steps each method takes:
 * the truth (the closed form on the grid, or the DOP853 reference), the output (samples x methods x
   arrays, computed and encoded), and a fixed overhead per request.
 
-Every figure was measured by ``python -m bench`` on the project's 2-core build machine (see README,
-"Speed"); :data:`SAFETY` covers run-to-run spread. ``tests/test_cost.py`` checks the estimate against the
+Every figure was measured by ``python -m bench`` on the project's 2-core build machine (see
+docs/speed.md); :data:`SAFETY` covers run-to-run spread. ``tests/test_cost.py`` checks the estimate against the
 process CPU time that runs really take.
 """
 

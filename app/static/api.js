@@ -8,13 +8,22 @@ import { t } from "./i18n.js";
  */
 export const SIMULATE_EXTRAS = [["energy_terms", "true"]];
 
-/** The /simulate URL of a run of the form's query (its share state), with the extras the page plots. */
+/**
+ * The /simulate URL of a run of the form's query (its share state), with the extras the page plots.
+ * @param {string} query
+ * @param {string[][]} [extras] [name, value] pairs
+ * @returns {string}
+ */
 export function simulateUrl(query, extras = SIMULATE_EXTRAS) {
   const tail = extras.map(([k, v]) => `${k}=${encodeURIComponent(v)}`).join("&");
   return `/simulate?${[query, tail].filter(Boolean).join("&")}`;
 }
 
-/** Parse a response text as JSON, or null when it is not JSON. */
+/**
+ * Parse a response text as JSON, or null when it is not JSON.
+ * @param {string} text
+ * @returns {any}
+ */
 export function parseJson(text) {
   try {
     return JSON.parse(text);
@@ -23,14 +32,30 @@ export function parseJson(text) {
   }
 }
 
-/** GET a URL as JSON: {status, ok, data, text}; data is null when the answer is not JSON. */
+/**
+ * An answer as the page reads it: data is the parsed JSON (null when the answer is not JSON), text the body as sent.
+ * @typedef {{status: number, ok: boolean, data: any, text: string}} JsonAnswer
+ */
+
+/**
+ * GET a URL as JSON: {status, ok, data, text}; data is null when the answer is not JSON.
+ * @param {string | URL} url
+ * @param {AbortSignal} [signal]
+ * @returns {Promise<JsonAnswer>}
+ */
 export async function getJson(url, signal) {
   const response = await fetch(url, { headers: { Accept: "application/json" }, signal });
   const text = await response.text();
   return { status: response.status, ok: response.ok, data: parseJson(text), text };
 }
 
-/** POST a JSON body: {status, ok, data, text}; data is null when the answer is not JSON. */
+/**
+ * POST a JSON body: {status, ok, data, text}; data is null when the answer is not JSON.
+ * @param {string} url
+ * @param {unknown} body
+ * @param {AbortSignal} [signal]
+ * @returns {Promise<JsonAnswer>}
+ */
 export async function postJson(url, body, signal) {
   const response = await fetch(url, {
     method: "POST",
@@ -45,6 +70,9 @@ export async function postJson(url, body, signal) {
 /**
  * A 422 body ({"detail": [{"loc": ["query" | "body", field], "msg"}]}, or a plain detail) as [[field, message]]:
  * the field when `isField(field)` says the form shows it, else "form".
+ * @param {any} body
+ * @param {(field: string) => boolean} [isField]
+ * @returns {[string, string][]}
  */
 export function refusals(body, isField = () => false) {
   const detail = body?.detail;

@@ -2,7 +2,12 @@
 // colour, default and bound the page shows comes from it, so the page names no drag law, method kind
 // or regime of its own. `indexCatalogue` is pure; only `readCatalogue` touches the document.
 
-/** The catalogue written into the page's <script type="application/json" id="catalogue"> block. */
+/**
+ * The catalogue written into the page's <script type="application/json" id="catalogue"> block.
+ * @param {Pick<Document, "getElementById">} [doc]
+ * @param {string} [id]
+ * @returns {Catalogue}
+ */
 export function readCatalogue(doc = document, id = "catalogue") {
   const node = doc.getElementById(id);
   if (!node) throw new Error(`the page has no #${id} data block`);
@@ -12,14 +17,26 @@ export function readCatalogue(doc = document, id = "catalogue") {
 const byName = (items) => new Map((items ?? []).map((item) => [item.name, item]));
 const FALLBACK_COLOUR = "#5b6475";
 
-/** The request that a computed preset's endpoint takes: "/critical-damping" -> "critical_damping". */
+/**
+ * The request that a computed preset's endpoint takes: "/critical-damping" -> "critical_damping".
+ * @param {string | null | undefined} endpoint
+ * @returns {string}
+ */
 export function requestOfEndpoint(endpoint) {
   return String(endpoint ?? "")
     .replace(/^\/+/, "")
     .replaceAll("-", "_");
 }
 
-/** Lookups by name over the catalogue's lists; an unknown name reads as itself (a label) or a neutral grey (a colour). */
+/**
+ * The indexed catalogue, as `indexCatalogue` returns it.
+ * @typedef {ReturnType<typeof indexCatalogue>} Catalogue
+ */
+
+/**
+ * Lookups by name over the catalogue's lists; an unknown name reads as itself (a label) or a neutral grey (a colour).
+ * @param {any} data the catalogue as GET /catalogue answers it
+ */
 export function indexCatalogue(data) {
   const laws = byName(data.drag_laws);
   const methods = byName(data.methods);

@@ -7,12 +7,26 @@ import { LayeredCanvas, drawAxisLabels } from "./canvas.js";
 import { formatNumber } from "./format.js";
 import { t } from "./i18n.js";
 
+/** @import { Palette } from "./canvas.js" */
+
+/**
+ * The studies' palette: the page's, with the chosen row's highlight and the reference line's colour.
+ * @typedef {Palette & {highlight: string, reference: string}} ChartPalette
+ */
+
 const EPS = 1e-9;
 
 /** The point markers of the diagram, one shape per method (its colour is not the only cue). */
 export const MARKERS = ["circle", "square", "triangle", "diamond", "down", "plus", "cross", "ring"];
 export const MARKER_GLYPHS = { circle: "●", square: "■", triangle: "▲", diamond: "◆", down: "▼", plus: "✚", cross: "✖", ring: "○" };
 
+/**
+ * @param {CanvasRenderingContext2D} ctx
+ * @param {string} shape one of MARKERS
+ * @param {number} x
+ * @param {number} y
+ * @param {number} r
+ */
 function marker(ctx, shape, x, y, r) {
   ctx.beginPath();
   switch (shape) {
@@ -46,6 +60,7 @@ function marker(ctx, shape, x, y, r) {
         const angle = a + (k * Math.PI) / 2;
         const c = Math.cos(angle);
         const s = Math.sin(angle);
+        /** @type {(u: number, v: number) => [number, number]} */
         const px = (u, v) => [x + u * c - v * s, y + u * s + v * c];
         const pts = [px(w, -w), px(r * 1.15, -w), px(r * 1.15, w), px(w, w)];
         if (k === 0) ctx.moveTo(...pts[0]);
@@ -67,26 +82,36 @@ const WP_PICK_PX = 22;
  * Error against work, both logarithmic: one line with markers per method.
  * series: [{name, color, marker, points: [[work, error | null, label?], ...]}]; a null error (a diverged rung) breaks
  * the line. The pointer or the arrow keys read a rung: its method, label, work and error (`data-readout`).
+ * @typedef {{name: string, color: string, marker: string, points: [number, number | null, string?][]}} WorkSeries
  */
 export class WorkPrecisionPlot extends LayeredCanvas {
+  /**
+   * @param {HTMLCanvasElement} canvas
+   * @param {{xLabel: string, yLabel: string, colors: Palette}} options
+   */
   constructor(canvas, { xLabel, yLabel, colors }) {
     super(canvas);
     this.xLabel = xLabel;
     this.yLabel = yLabel;
     this.colors = colors;
+    /** @type {WorkSeries[]} */
     this.series = [];
     this.message = t("js.charts.empty");
     this.xr = [0, 1];
     this.yr = [0, 1];
     this.box = { left: 48, top: 26, right: 16, bottom: 38 };
     this.picked = -1;
+    /** @type {HTMLElement | null} */
     this.readoutEl = null;
     this.listen();
   }
 
   /** The rungs that can be read, in order: [{s, w, e, label}] (a diverged rung has no point to read). */
   get readable() {
-    return this.series.flatMap((s) => s.points.filter(([w, e]) => e !== null && e > 0 && w > 0).map(([w, e, label]) => ({ s, w, e, label })));
+    // The rungs kept have an error (not null).
+    return /** @type {{s: WorkSeries, w: number, e: number, label: string | undefined}[]} */ (
+      this.series.flatMap((s) => s.points.filter(([w, e]) => e !== null && e > 0 && w > 0).map(([w, e, label]) => ({ s, w, e, label })))
+    );
   }
 
   listen() {
@@ -114,7 +139,11 @@ export class WorkPrecisionPlot extends LayeredCanvas {
     });
   }
 
-  /** Read the rung whose marker is nearest canvas point (x, y), if one is within reach. */
+  /**
+   * Read the rung whose marker is nearest canvas point (x, y), if one is within reach.
+   * @param {number} x
+   * @param {number} y
+   */
   pickNear(x, y) {
     let best = -1;
     let nearest = WP_PICK_PX;
@@ -125,6 +154,9 @@ export class WorkPrecisionPlot extends LayeredCanvas {
     if (best !== this.picked) this.pickIndex(best);
   }
 
+  /**
+   * @param {number} k
+   */
   pickIndex(k) {
     this.picked = k;
     const p = this.readable[k];
@@ -143,6 +175,10 @@ export class WorkPrecisionPlot extends LayeredCanvas {
     });
   }
 
+  /**
+   * @param {WorkSeries[]} series
+   * @param {string} [message] shown over an empty diagram
+   */
   setSeries(series, message = "") {
     this.series = series;
     this.message = message;
@@ -151,18 +187,24 @@ export class WorkPrecisionPlot extends LayeredCanvas {
     this.canvas.dataset.readout = "";
     const points = series.flatMap((s) => s.points.filter(([, e]) => e !== null && e > 0));
     this.xr = decadeRange(points.map(([w]) => w));
-    this.yr = decadeRange(points.map(([, e]) => e));
+    this.yr = decadeRange(points.map(([, e]) => /** @type {number} */ (e))); // the diverged rungs are left out above
     this.canvas.dataset.methods = series.map((s) => s.name).join(",");
     this.canvas.dataset.points = String(points.length);
     this.invalidate();
   }
 
+  /**
+   * @param {number} v
+   */
   px(v) {
     const { left, right } = this.box;
     const [a, b] = this.xr;
     return left + ((Math.log10(v) - a) / (b - a)) * (this.width - left - right);
   }
 
+  /**
+   * @param {number} v
+   */
   py(v) {
     const { top, bottom } = this.box;
     const h = this.height - top - bottom;
@@ -170,6 +212,12 @@ export class WorkPrecisionPlot extends LayeredCanvas {
     return top + h - ((Math.log10(v) - a) / (b - a)) * h;
   }
 
+  /**
+   * @override
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} width
+   * @param {number} height
+   */
   draw(ctx, width, height) {
     const c = this.colors;
     ctx.fillStyle = c.paper;
@@ -302,8 +350,13 @@ function fit(ctx, text, room) {
 /**
  * One horizontal bar per row on a logarithmic axis, with a labelled reference line; its height follows the rows.
  * rows: [{id, label, value, color}]; `selected` is drawn stronger.
+ * @typedef {{id: string, label: string, value: number, color: string}} BarRow
  */
 export class LogBarChart extends LayeredCanvas {
+  /**
+   * @param {HTMLCanvasElement} canvas
+   * @param {{axisLabel: string, reference: number, referenceLabel: string, colors: ChartPalette, rowHeight?: number}} options
+   */
   constructor(canvas, { axisLabel, reference, referenceLabel, colors, rowHeight = 19 }) {
     super(canvas);
     this.axisLabel = axisLabel;
@@ -311,19 +364,28 @@ export class LogBarChart extends LayeredCanvas {
     this.referenceLabel = referenceLabel;
     this.colors = colors;
     this.rowHeight = rowHeight;
+    /** @type {BarRow[]} */
     this.rows = [];
+    /** @type {string | null} */
     this.selected = null;
     this.xr = [0, 1];
     this.box = { left: 120, top: 34, right: 14, bottom: 40 };
     this.measure();
   }
 
+  /**
+   * The box's width; the height the rows take.
+   * @override
+   * @param {HTMLElement} box
+   * @returns {[number, number]}
+   */
   size(box) {
     const rows = this.rows?.length ?? 0;
     const { top, bottom } = this.box ?? { top: 0, bottom: 0 };
     return [box.clientWidth, top + bottom + Math.max(1, rows) * (this.rowHeight ?? 19)];
   }
 
+  /** @param {BarRow[]} rows */
   setRows(rows) {
     this.rows = rows;
     const [a, b] = decadeRange([...rows.map((r) => r.value), this.reference]);
@@ -334,6 +396,7 @@ export class LogBarChart extends LayeredCanvas {
     this.invalidate();
   }
 
+  /** @param {string | null} id */
   select(id) {
     if (id === this.selected) return;
     this.selected = id;
@@ -341,7 +404,10 @@ export class LogBarChart extends LayeredCanvas {
     this.invalidate();
   }
 
-  /** The row under a point in CSS pixels, or null. */
+  /**
+   * The row under a point in CSS pixels, or null.
+   * @param {number} y
+   */
   rowAt(y) {
     const k = Math.floor((y - this.box.top) / this.rowHeight);
     return k >= 0 && k < this.rows.length ? this.rows[k] : null;
@@ -353,6 +419,12 @@ export class LogBarChart extends LayeredCanvas {
     return left + ((Math.log10(v) - a) / (b - a)) * (this.width - left - right);
   }
 
+  /**
+   * @override
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} width
+   * @param {number} height
+   */
   draw(ctx, width, height) {
     const c = this.colors;
     ctx.fillStyle = c.paper;
@@ -361,7 +433,7 @@ export class LogBarChart extends LayeredCanvas {
     const names = this.rows.map((r) => r.label);
     const widest = names.reduce((w, s) => Math.max(w, ctx.measureText(s).width), 0);
     this.box.left = Math.ceil(Math.min(widest + 12, width * 0.36, 230));
-    const { left, top, right, bottom } = this.box;
+    const { left, top, right } = this.box;
     const plotW = width - left - right;
     const plotH = this.rows.length * this.rowHeight;
     if (plotW < 40 || !this.rows.length) return;

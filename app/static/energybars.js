@@ -9,7 +9,14 @@ import { t } from "./i18n.js";
 import { sampleEvery } from "./plot.js";
 import { ENERGY_LABELS, ENERGY_TERMS, energyTerms } from "./run.js";
 
-/** The range of a bar scale that holds every value of every term, and zero. */
+/** @import { Palette } from "./canvas.js" */
+/** @import { RunMethod } from "./run.js" */
+
+/**
+ * The range of a bar scale that holds every value of every term, and zero.
+ * @param {Record<string, Iterable<number>>} terms
+ * @returns {number[]}
+ */
 export function barRange(terms) {
   let lo = 0;
   let hi = 0;
@@ -26,7 +33,12 @@ export function barRange(terms) {
 }
 
 export class EnergyBars extends LayeredCanvas {
-  /** colours: a function giving the energy terms' colours as they are now ({kinetic, ...}). */
+  /**
+   * colours: a function giving the energy terms' colours as they are now ({kinetic, ...}).
+   * @param {HTMLCanvasElement} canvas
+   * @param {Palette} colors
+   * @param {() => Record<string, string>} colours
+   */
   constructor(canvas, colors, colours) {
     super(canvas);
     this.colors = colors;
@@ -44,7 +56,10 @@ export class EnergyBars extends LayeredCanvas {
     this.box = { left: 8, top: 6, right: 10, bottom: 22 };
   }
 
-  /** The terms of `method` (a run's method, or null for none). */
+  /**
+   * The terms of `method` (a run's method, or null for none).
+   * @param {RunMethod | null} method
+   */
   setMethod(method) {
     this.terms = method ? energyTerms(method) : null;
     this.every = method?.every ?? 1;
@@ -58,12 +73,18 @@ export class EnergyBars extends LayeredCanvas {
     this.invalidate();
   }
 
+  /**
+   * @param {number} v
+   */
   px(v) {
     const { left, right } = this.box;
     return left + ((v - this.range[0]) / (this.range[1] - this.range[0])) * (this.width - left - right);
   }
 
-  /** Row k: the baseline of its text and the top and height of its bar. */
+  /**
+   * Row k: the baseline of its text and the top and height of its bar.
+   * @param {number} k
+   */
   row(k) {
     const { top, bottom } = this.box;
     const h = (this.height - top - bottom) / this.keys.length;
@@ -71,6 +92,12 @@ export class EnergyBars extends LayeredCanvas {
     return { text: y + 13, bar: y + 17, height: Math.max(4, Math.min(12, h - 20)) };
   }
 
+  /**
+   * @override
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} width
+   * @param {number} height
+   */
   draw(ctx, width, height) {
     const c = this.colors;
     ctx.fillStyle = c.paper;
@@ -128,7 +155,13 @@ export class EnergyBars extends LayeredCanvas {
     });
   }
 
-  /** The bars at time t (grid interval i, fraction f), each with its value at the right of its name. */
+  /**
+   * The bars at time t (grid interval i, fraction f), each with its value at the right of its name.
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} t
+   * @param {number} i
+   * @param {number} f
+   */
   cursor(ctx, t, i, f) {
     if (!this.terms) return;
     const c = this.colors;
@@ -139,7 +172,7 @@ export class EnergyBars extends LayeredCanvas {
     ctx.textAlign = "right";
     ctx.textBaseline = "alphabetic";
     this.keys.forEach((key, k) => {
-      const v = sampleEvery(this.terms[key], i, f, this.every);
+      const v = sampleEvery(/** @type {Record<string, Float64Array>} */ (this.terms)[key], i, f, this.every);
       if (!Object.is(v, values[k]) || this.labels[k] === undefined) {
         // Formatted and measured again only when the value moved: this runs on every frame.
         values[k] = v;

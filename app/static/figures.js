@@ -8,7 +8,14 @@ import { readPeaks } from "./peaks.js";
 import { Plot, focusGroup } from "./plot.js";
 import { ENERGY_LABELS, ENERGY_TERMS, drawingOrder, energySeries, errorSeries, phaseSeries, positionSeries } from "./run.js";
 
-/** The energy terms' colours, from the style sheet as it is now (light or dark). */
+/** @import { Palette } from "./canvas.js" */
+/** @import { Run } from "./run.js" */
+
+/**
+ * The energy terms' colours, from the style sheet as it is now (light or dark).
+ * @param {Palette} theme
+ * @returns {Record<string, string>}
+ */
 export function energyColours(theme) {
   return {
     kinetic: theme.read("--e-kinetic", "#d97706"),
@@ -26,10 +33,21 @@ const named = (series, names) => series.map((s, k) => ({ ...s, label: names[k] }
 const plusMinus = (m, unit = "") => `${formatNumber(m.mean, 6)}${unit} ± ${formatNumber(m.spread, 2)}${unit}`;
 
 export class Figures {
+  /**
+   * @param {Document} doc
+   * @param {Palette} colors
+   */
   constructor(doc, colors) {
-    const $ = (id) => doc.getElementById(id);
+    /**
+     * The element of this id, typed as the caller takes it: the page has every id the figures ask for.
+     * @template {HTMLElement} [T=HTMLElement]
+     * @param {string} id
+     * @returns {T}
+     */
+    const $ = (id) => /** @type {T} */ (doc.getElementById(id));
     this.doc = doc;
     this.colors = colors;
+    /** @type {HTMLSelectElement} */
     this.energySelect = $("energy-method");
     this.plots = {
       x: new Plot($("plot-x"), { xLabel: "t [s]", yLabel: "x [m]", colors }),
@@ -39,7 +57,7 @@ export class Figures {
     };
     focusGroup(Object.values(this.plots));
     this.bars = new EnergyBars($("plot-e-bars"), colors, () => this.energyColours);
-    this.peaks = { button: $("read-peaks"), method: $("peaks-method"), out: $("peaks-reading") };
+    this.peaks = { button: $("read-peaks"), method: /** @type {HTMLSelectElement} */ ($("peaks-method")), out: $("peaks-reading") };
     this.peaks.button.addEventListener("click", () => {
       const on = this.peaks.button.getAttribute("aria-pressed") !== "true";
       this.peaks.button.setAttribute("aria-pressed", String(on));
@@ -59,6 +77,9 @@ export class Figures {
     return [...Object.values(this.plots), this.bars];
   }
 
+  /**
+   * @param {Run} run
+   */
   show(run) {
     this.run = run;
     const { x, err, phase } = this.plots;
@@ -92,7 +113,10 @@ export class Figures {
     this.bars.setMethod(method);
   }
 
-  /** The methods whose peaks can be read; the previous choice stays, else the truth. */
+  /**
+   * The methods whose peaks can be read; the previous choice stays, else the truth.
+   * @param {Run} run
+   */
   fillPeaksSelect(run) {
     const select = this.peaks.method;
     const previous = select.value;

@@ -7,6 +7,8 @@ import { requestOfEndpoint } from "./catalogue.js";
 import { formatNumber } from "./format.js";
 import { fluidName, t } from "./i18n.js";
 
+/** @import { Catalogue } from "./catalogue.js" */
+
 const TRUE_WORDS = ["true", "1", "yes", "on"];
 
 /**
@@ -31,26 +33,45 @@ export const UNIT_CHOICES = {
 /** Digits kept when a value changes unit: enough for any value typed, few enough to hide the binary rounding of 1e-3. */
 const UNIT_DIGITS = 12;
 
-/** A value times a unit's factor, without the rounding noise of the product (0.1 m is 100 mm, not 100.00000000000001). */
+/**
+ * A value times a unit's factor, without the rounding noise of the product (0.1 m is 100 mm, not 100.00000000000001).
+ * @param {number} value
+ * @param {number} factor
+ * @returns {number}
+ */
 export function scaled(value, factor) {
   return factor === 1 ? value : Number((value * factor).toPrecision(UNIT_DIGITS));
 }
 
-/** A displayed number's text in SI (the text as it is if it is no number). */
+/**
+ * A displayed number's text in SI (the text as it is if it is no number).
+ * @param {string} text
+ * @param {number} factor
+ * @returns {string}
+ */
 export function toSI(text, factor) {
   if (factor === 1) return text;
   const { value } = parseDecimal(text);
   return value === undefined ? text : String(scaled(value, factor));
 }
 
-/** An SI value's text in a unit of factor `factor`. */
+/**
+ * An SI value's text in a unit of factor `factor`.
+ * @param {string | number} text
+ * @param {number} factor
+ * @returns {string}
+ */
 export function fromSI(text, factor) {
   if (factor === 1 || String(text).trim() === "") return String(text);
   const { value } = parseDecimal(text);
   return value === undefined ? String(text) : String(scaled(value, 1 / factor));
 }
 
-/** The link's `units` parameter: "mass_kg:g,radius_m:mm" for the fields not shown in SI. */
+/**
+ * The link's `units` parameter: "mass_kg:g,radius_m:mm" for the fields not shown in SI.
+ * @param {Record<string, string | undefined>} choices
+ * @returns {string}
+ */
 export function unitsParam(choices) {
   return Object.entries(choices)
     .filter(([, unit]) => unit)
@@ -58,7 +79,11 @@ export function unitsParam(choices) {
     .join(",");
 }
 
-/** The choices a link's `units` parameter names: {field: unit}. */
+/**
+ * The choices a link's `units` parameter names: {field: unit}.
+ * @param {string | null | undefined} text
+ * @returns {Record<string, string>}
+ */
 export function readUnitsParam(text) {
   const out = {};
   for (const part of String(text ?? "").split(",")) {
@@ -70,7 +95,30 @@ export function readUnitsParam(text) {
 
 // ---------------------------------------------------------------- pure: checks, values, queries
 
-/** "; allowed: 1e-06 <= mass_kg <= 1000" from a field's bounds (either may be missing). */
+/**
+ * A control as the pure functions read it: what `describe` makes of a field of the form (the tests write them by hand).
+ * @typedef {object} Control
+ * @property {string} name
+ * @property {string} kind number, boolean, choice, text, fluid or methods
+ * @property {string} value the text as typed (numbers in SI; empty for the methods)
+ * @property {boolean} [checked]
+ * @property {string[]} methods the ticked methods (for the methods; empty for the others)
+ * @property {boolean} shown
+ * @property {boolean} [optional]
+ * @property {string | number | null | undefined} [minimum]
+ * @property {string | number | null | undefined} [maximum]
+ * @property {string | undefined} [type]
+ * @property {string | undefined} [unit]
+ * @property {boolean} [badInput]
+ */
+
+/**
+ * "; allowed: 1e-06 <= mass_kg <= 1000" from a field's bounds (either may be missing).
+ * @param {string} name
+ * @param {string | number | null | undefined} minimum
+ * @param {string | number | null | undefined} maximum
+ * @returns {string}
+ */
 export function rangeText(name, minimum, maximum) {
   const lo = minimum ?? undefined;
   const hi = maximum ?? undefined;
@@ -86,6 +134,8 @@ const DECIMAL = /^[+-]?(\d+\.?\d*|\.\d+)(e[+-]?\d+)?$/i;
  * A number as typed, in any locale: a point or a single comma is the decimal separator ("1,5" is 1.5);
  * {value} or {problem}. A text with both, or with several commas, is refused: thousands separators are
  * not read, so that "1,500" can never silently become 1500 or 15.
+ * @param {unknown} text
+ * @returns {{value: number, problem?: undefined} | {value?: undefined, problem: string}}
  */
 export function parseDecimal(text) {
   const t = String(text ?? "").trim();
@@ -100,7 +150,11 @@ export function parseDecimal(text) {
   return Number.isFinite(value) ? { value } : { problem: "not a finite number" };
 }
 
-/** A number field's text as the API reads it: the decimal comma turned into a point; the text as it is if it is no number. */
+/**
+ * A number field's text as the API reads it: the decimal comma turned into a point; the text as it is if it is no number.
+ * @param {unknown} text
+ * @returns {string}
+ */
 export function apiNumber(text) {
   const { value } = parseDecimal(text);
   return value === undefined ? String(text ?? "").trim() : String(text).trim().replace(",", ".");
@@ -110,6 +164,11 @@ export function apiNumber(text) {
  * An error as a person reads it: the field's label instead of its API name and the range in words, with the
  * API's own message kept for a second line. "mass_kg: must be at least 1e-06 kg; allowed: 1e-06 <= mass_kg <= 1000"
  * reads "Mass: must be at least 1e-06 kg (allowed: 1e-06 to 1000 kg)". {text, api}; api is null when nothing changed.
+ * @param {unknown} message
+ * @param {string} name
+ * @param {string | undefined} label
+ * @param {string} [unit]
+ * @returns {{text: string, api: string | null}}
  */
 export function humanMessage(message, name, label, unit = "") {
   const m = String(message);
@@ -134,6 +193,8 @@ export function humanMessage(message, name, label, unit = "") {
 /**
  * The browser-side check of one number field, with the API's bounds; null when valid.
  * control: {name, value (text), minimum?, maximum? (text, as the data attributes hold them), type?, unit?, badInput?}
+ * @param {Control} control
+ * @returns {string | null}
  */
 export function checkNumber(control) {
   const { name, minimum, maximum } = control;
@@ -143,12 +204,16 @@ export function checkNumber(control) {
   const { value, problem } = parseDecimal(control.value);
   if (problem) return `${name}: ${problem}${range}`;
   if (control.type === "integer" && !Number.isInteger(value)) return `${name}: must be a whole number${range}`;
-  if (minimum !== undefined && minimum !== null && value < Number(minimum)) return `${name}: must be at least ${minimum}${unit}${range}`;
-  if (maximum !== undefined && maximum !== null && value > Number(maximum)) return `${name}: must be at most ${maximum}${unit}${range}`;
+  if (minimum !== undefined && minimum !== null && /** @type {number} */ (value) < Number(minimum)) return `${name}: must be at least ${minimum}${unit}${range}`;
+  if (maximum !== undefined && maximum !== null && /** @type {number} */ (value) > Number(maximum)) return `${name}: must be at most ${maximum}${unit}${range}`;
   return null;
 }
 
-/** "a=1&methods=rk4,exact": values URI-encoded, the commas of a list kept readable. */
+/**
+ * "a=1&methods=rk4,exact": values URI-encoded, the commas of a list kept readable.
+ * @param {[string, string][]} pairs
+ * @returns {string}
+ */
 export function toQuery(pairs) {
   return pairs.map(([k, v]) => `${k}=${encodeURIComponent(v).replace(/%2C/gi, ",")}`).join("&");
 }
@@ -157,6 +222,9 @@ export function toQuery(pairs) {
  * Check the controls and read them as a query: {errors: [[field, message]], query}.
  * controls: [{name, kind: number|boolean|choice|text|fluid|methods, value, checked?, methods?, shown, ...}];
  * a control that is not shown is left to the API's default. `knownFluid(id)` says whether a fluid id can be run.
+ * @param {Control[]} controls
+ * @param {(id: string) => boolean} [knownFluid]
+ * @returns {{errors: [string, string][], query: string}}
  */
 export function readQuery(controls, knownFluid = () => true) {
   const errors = [];
@@ -192,6 +260,10 @@ export function readQuery(controls, knownFluid = () => true) {
 /**
  * The typed values of the named controls that are shown, checked as for a run: {errors, body} for a JSON request
  * (numbers as numbers, booleans as booleans). Names without a control are skipped.
+ * @param {Control[]} controls
+ * @param {string[]} names
+ * @param {(id: string) => boolean} [knownFluid]
+ * @returns {{errors: [string, string][], body: Record<string, any>}}
  */
 export function readBody(controls, names, knownFluid = () => true) {
   const errors = [];
@@ -225,7 +297,11 @@ export function readBody(controls, names, knownFluid = () => true) {
   return { errors, body };
 }
 
-/** The methods a link asks for: every `methods` parameter, each repeated or comma-separated. */
+/**
+ * The methods a link asks for: every `methods` parameter, each repeated or comma-separated.
+ * @param {URLSearchParams} query
+ * @returns {string[]}
+ */
 export function linkMethods(query) {
   return query
     .getAll("methods")
@@ -234,7 +310,11 @@ export function linkMethods(query) {
     .filter(Boolean);
 }
 
-/** A boolean as a link writes it. */
+/**
+ * A boolean as a link writes it.
+ * @param {unknown} value
+ * @returns {boolean}
+ */
 export function linkBoolean(value) {
   return TRUE_WORDS.includes(String(value).toLowerCase());
 }
@@ -244,6 +324,10 @@ export function linkBoolean(value) {
  * so its truth (the reference) takes the place of any other ticked truth; a law with one goes back to its own
  * truth when only another truth is ticked. law: {truth, exact}; checked: the ticked method names.
  * Returns {uncheck: [...], check: [...], replaced: bool} (replaced: a truth was taken away that this law cannot run).
+ * @param {{truth?: string | null, exact?: boolean} | null | undefined} law
+ * @param {string[]} checked
+ * @param {string[]} truths
+ * @returns {{uncheck: string[], check: string[], replaced: boolean}}
  */
 export function truthChange(law, checked, truths) {
   const none = { uncheck: [], check: [], replaced: false };
@@ -257,12 +341,30 @@ export function truthChange(law, checked, truths) {
 
 // ---------------------------------------------------------------- the form in the page
 
-/** The factor from a number field's shown unit to SI (1 when it is shown in SI). */
+/**
+ * A field of the form ([data-param]): an <input>, a <select> or (the methods) a <fieldset>, read by its data-kind.
+ * Which members it has follows from that kind, so it is typed as an input and a select at once.
+ * @typedef {HTMLInputElement & HTMLSelectElement & {dataset: {param: string, kind: string}}} FormControl
+ */
+/**
+ * A lab unit's choice beside a number field (see `addUnitChoices`).
+ * @typedef {HTMLSelectElement & {dataset: {unitFor: string}}} UnitSelect
+ */
+
+/**
+ * The factor from a number field's shown unit to SI (1 when it is shown in SI).
+ * @param {HTMLElement} el
+ * @returns {number}
+ */
 function unitFactor(el) {
   return Number(el.dataset.factor ?? 1);
 }
 
-/** A control of the form as the pure functions above read it (numbers in SI, whatever unit they are shown in). */
+/**
+ * A control of the form as the pure functions above read it (numbers in SI, whatever unit they are shown in).
+ * @param {FormControl} el
+ * @returns {Control}
+ */
 function describe(el) {
   const kind = el.dataset.kind;
   return {
@@ -270,7 +372,7 @@ function describe(el) {
     kind,
     value: kind === "methods" ? "" : kind === "number" ? toSI(el.value, unitFactor(el)) : el.value,
     checked: Boolean(el.checked),
-    methods: kind === "methods" ? [...el.querySelectorAll('input[name="methods"]:checked')].map((b) => b.value) : [],
+    methods: kind === "methods" ? [.../** @type {NodeListOf<HTMLInputElement>} */ (el.querySelectorAll('input[name="methods"]:checked'))].map((b) => b.value) : [],
     shown: !el.closest("[hidden]"),
     optional: Boolean(el.closest("[data-optional-field]")),
     minimum: el.dataset.minimum,
@@ -281,7 +383,12 @@ function describe(el) {
   };
 }
 
-/** The fluid as the list shows it: "Water — η 0.0010016 Pa·s, ρ 998.21 kg/m³, 20 °C". */
+/**
+ * The fluid as the list shows it: "Water — η 0.0010016 Pa·s, ρ 998.21 kg/m³, 20 °C".
+ * @param {any} f a fluid of GET /fluids
+ * @param {Record<string, any> | undefined} fields the catalogue's fields
+ * @returns {string}
+ */
 export function fluidOptionText(f, fields) {
   const eta = fields?.viscosity_pa_s;
   const rho = fields?.density_kg_m3;
@@ -294,18 +401,28 @@ export function fluidOptionText(f, fields) {
  * Fields are found by their data-param; errors go into the [data-error-for] slot of their field, or #form-error.
  */
 export class ParamsForm {
+  /**
+   * @param {HTMLFormElement} form
+   * @param {Catalogue} catalogue
+   * @param {{status: (text: string, kind?: string) => void}} options
+   */
   constructor(form, catalogue, { status }) {
     this.form = form;
     this.cat = catalogue;
     this.status = status;
+    /** @type {string} */
     this.custom = catalogue.customFluid;
-    this.fluidSelect = this.input("fluid");
-    this.methodBoxes = [...form.querySelectorAll('input[name="methods"]')];
-    this.gravityButtons = [...form.querySelectorAll("[data-gravity]")];
-    this.formError = form.querySelector("#form-error");
+    this.fluidSelect = /** @type {FormControl} */ (this.input("fluid"));
+    this.methodBoxes = [.../** @type {NodeListOf<HTMLInputElement>} */ (form.querySelectorAll('input[name="methods"]'))];
+    this.gravityButtons = [.../** @type {NodeListOf<HTMLButtonElement>} */ (form.querySelectorAll("[data-gravity]"))];
+    this.formError = /** @type {HTMLElement} */ (form.querySelector("#form-error"));
+    /** @type {any[]} the table's fluids, as GET /fluids lists them */
     this.fluids = [];
+    /** @type {Map<string, any>} */
     this.fluidById = new Map();
+    /** @type {any} */
     this.lastTableFluid = null;
+    /** @type {((id: string) => void)[]} */
     this.fluidListeners = [];
   }
 
@@ -335,11 +452,19 @@ export class ParamsForm {
     }
   }
 
+  /**
+   * @param {FormControl} el
+   * @returns {HTMLSelectElement | null}
+   */
   unitSelect(el) {
     return this.form.querySelector(`select[data-unit-for="${CSS.escape(el.dataset.param)}"]`);
   }
 
-  /** Show a number field in another unit: the same quantity, written anew; the label says the unit. */
+  /**
+   * Show a number field in another unit: the same quantity, written anew; the label says the unit.
+   * @param {FormControl} el
+   * @param {HTMLSelectElement} select
+   */
   changeUnit(el, select) {
     const si = toSI(el.value, unitFactor(el));
     const option = select.selectedOptions[0];
@@ -352,7 +477,7 @@ export class ParamsForm {
 
   /** Choose the units a link names ({field: unit}); the rest shown in SI. */
   setUnits(choices) {
-    for (const select of this.form.querySelectorAll("select[data-unit-for]")) {
+    for (const select of /** @type {NodeListOf<UnitSelect>} */ (this.form.querySelectorAll("select[data-unit-for]"))) {
       const el = this.input(select.dataset.unitFor);
       const wanted = [...select.options].find((o) => o.value === choices[select.dataset.unitFor]) ?? [...select.options].find((o) => o.dataset.factor === "1");
       if (!wanted || !el || wanted.selected) continue;
@@ -364,7 +489,7 @@ export class ParamsForm {
   /** The fields shown in lab units, for the share link: {field: unit}. */
   shownUnits() {
     const out = {};
-    for (const select of this.form.querySelectorAll("select[data-unit-for]")) {
+    for (const select of /** @type {NodeListOf<UnitSelect>} */ (this.form.querySelectorAll("select[data-unit-for]"))) {
       const option = select.selectedOptions[0];
       if (option && option.dataset.factor !== "1") out[select.dataset.unitFor] = option.value;
     }
@@ -377,7 +502,11 @@ export class ParamsForm {
     return units ? `${query}&units=${units}` : query;
   }
 
-  /** Write an SI value (text) into a number field, in the unit it is shown in. */
+  /**
+   * Write an SI value (text) into a number field, in the unit it is shown in.
+   * @param {FormControl} el
+   * @param {string} siText
+   */
   setNumber(el, siText) {
     el.value = fromSI(siText, unitFactor(el));
   }
@@ -393,7 +522,7 @@ export class ParamsForm {
   listen() {
     this.addUnitChoices();
     this.form.addEventListener("input", (event) => {
-      const target = event.target;
+      const target = /** @type {HTMLInputElement} */ (event.target);
       if (target.name === "methods") this.clearFieldError("methods");
       else if (target.id) this.clearFieldError(target.id);
     });
@@ -407,18 +536,26 @@ export class ParamsForm {
 
   // ------------------------------------------------ controls and errors
 
-  /** Every request control in form order: number, boolean, choice and text fields, the fluid and the methods. */
+  /**
+   * Every request control in form order: number, boolean, choice and text fields, the fluid and the methods.
+   * @returns {FormControl[]}
+   */
   params() {
-    return [...this.form.querySelectorAll("[data-param]")];
+    return [.../** @type {NodeListOf<FormControl>} */ (this.form.querySelectorAll("[data-param]"))];
   }
 
+  /**
+   * The field of a request field's name, if the form has it.
+   * @param {string} name
+   * @returns {FormControl | null}
+   */
   input(name) {
     return this.form.querySelector(`[data-param="${CSS.escape(name)}"]`);
   }
 
   isShown(name) {
     const control = this.input(name);
-    return Boolean(control) && !control.closest("[hidden]");
+    return Boolean(control) && !/** @type {FormControl} */ (control).closest("[hidden]");
   }
 
   isCustom() {
@@ -427,6 +564,10 @@ export class ParamsForm {
 
   knownFluid = (id) => id === this.custom || this.fluidById.has(id);
 
+  /**
+   * @param {string} field
+   * @returns {HTMLElement | null}
+   */
   errorSlot(field) {
     return this.form.querySelector(`[data-error-for="${CSS.escape(field)}"]`);
   }
@@ -471,7 +612,7 @@ export class ParamsForm {
   }
 
   clearErrors() {
-    for (const slot of this.form.querySelectorAll("[data-error-for]")) this.clearFieldError(slot.dataset.errorFor);
+    for (const slot of /** @type {NodeListOf<HTMLElement>} */ (this.form.querySelectorAll("[data-error-for]"))) this.clearFieldError(slot.dataset.errorFor);
     this.formError.textContent = "";
     this.formError.hidden = true;
   }
@@ -522,36 +663,36 @@ export class ParamsForm {
 
   /** Show the fields that only matter for some choices: the custom fluid's, the drag law's own, the vertical's. */
   updateVisibility() {
-    for (const block of this.form.querySelectorAll("[data-show-when]")) {
-      const [name, value] = block.dataset.showWhen.split("=");
+    for (const block of /** @type {NodeListOf<HTMLElement>} */ (this.form.querySelectorAll("[data-show-when]"))) {
+      const [name, value] = /** @type {string} */ (block.dataset.showWhen).split("=");
       const control = this.input(name);
       block.hidden = !control || control.value !== value;
     }
     const law = this.input("drag")?.value;
     const used = this.cat.fieldsOfLaw(law);
-    for (const block of this.form.querySelectorAll("[data-law-field]")) block.hidden = !used.includes(block.dataset.lawField);
+    for (const block of /** @type {NodeListOf<HTMLElement>} */ (this.form.querySelectorAll("[data-law-field]"))) block.hidden = !used.includes(block.dataset.lawField);
     this.showLaw();
     this.showGravityPreset();
   }
 
   /** The chosen drag law's formula and description, under the list. */
   showLaw() {
-    const box = this.form.querySelector("#drag-law");
+    const box = /** @type {HTMLElement | null} */ (this.form.querySelector("#drag-law"));
     const law = this.cat.law(this.input("drag")?.value);
     if (!box || !law) return;
-    box.querySelector(".law-formula").textContent = law.formula;
-    box.querySelector(".law-description").textContent = law.description;
+    /** @type {Element} */ (box.querySelector(".law-formula")).textContent = law.formula;
+    /** @type {Element} */ (box.querySelector(".law-description")).textContent = law.description;
     box.title = law.reference;
   }
 
   showGravityPreset() {
     const g = this.input("gravity_m_per_s2");
     for (const button of this.gravityButtons)
-      button.setAttribute("aria-pressed", String(Boolean(g) && Number(g.value) === Number(button.dataset.gravity)));
+      button.setAttribute("aria-pressed", String(Boolean(g) && Number(/** @type {FormControl} */ (g).value) === Number(button.dataset.gravity)));
   }
 
   useGravityPreset(button) {
-    this.input("gravity_m_per_s2").value = button.dataset.gravity;
+    /** @type {FormControl} */ (this.input("gravity_m_per_s2")).value = /** @type {string} */ (button.dataset.gravity);
     this.clearFieldError("gravity_m_per_s2");
     this.showGravityPreset();
   }
@@ -574,10 +715,10 @@ export class ParamsForm {
   showFluidInfo() {
     this.updateVisibility();
     for (const listener of this.fluidListeners) listener(this.fluidSelect.value);
-    const info = this.form.querySelector("#fluid-info");
-    const summary = info.querySelector(".fluid-summary");
+    const info = /** @type {HTMLElement} */ (this.form.querySelector("#fluid-info"));
+    const summary = /** @type {Element} */ (info.querySelector(".fluid-summary"));
     const f = this.fluidById.get(this.fluidSelect.value);
-    info.querySelector(".fluid-source").hidden = this.isCustom() || !f;
+    /** @type {HTMLElement} */ (info.querySelector(".fluid-source")).hidden = this.isCustom() || !f;
     if (this.isCustom() || !f) {
       summary.textContent = this.isCustom() ? t("js.fluid.enter_custom") : "";
       this.showTemperature(null); // a custom fluid has its properties, not a state: no temperature or fraction to send
@@ -591,14 +732,14 @@ export class ParamsForm {
       rho: `${rho?.symbol ?? "ρ"} = ${formatNumber(f.density_kg_m3, 5)} ${rho?.unit ?? "kg/m³"}`,
       temperature: formatNumber(f.temperature_c, 4),
     });
-    info.querySelector(".fluid-notes").textContent = f.notes;
-    info.querySelector(".fluid-cite").textContent = t("js.fluid.source", { source: f.source });
+    /** @type {Element} */ (info.querySelector(".fluid-notes")).textContent = f.notes;
+    /** @type {Element} */ (info.querySelector(".fluid-cite")).textContent = t("js.fluid.source", { source: f.source });
     this.showTemperature(f);
   }
 
   /** A fluid with a property model takes a temperature within its range, a mixture a mass fraction; empty, the table's own. */
   showTemperature(f) {
-    const box = this.form.querySelector("#fluid-temperature");
+    const box = /** @type {HTMLElement | null} */ (this.form.querySelector("#fluid-temperature"));
     const control = this.input("temperature_c");
     if (!box || !control) return;
     const range = f?.model ? f.temperature_range_c : null;
@@ -610,7 +751,7 @@ export class ParamsForm {
     control.placeholder = t("js.fluid.table_value", { value: formatNumber(f.temperature_c, 4) });
     control.dataset.tableValue = String(f.reference_temperature_c ?? f.temperature_c); // where an empty field's slider sits
     const fraction = this.input("mass_fraction");
-    const fractionBox = fraction?.closest("[data-field]");
+    const fractionBox = /** @type {HTMLElement | null | undefined} */ (fraction?.closest("[data-field]"));
     if (!fraction || !fractionBox) return;
     const fractions = f.mass_fraction_range;
     fractionBox.hidden = !fractions;
@@ -640,10 +781,14 @@ export class ParamsForm {
     if (hint) hint.textContent = t("js.fluid.temperature_hint", { lo: formatNumber(range[0], 5), hi: formatNumber(range[1], 5), table });
   }
 
-  /** The fluid's state as the form asks for it: [id, temperature, fraction], "" for what is left to the table; null for a custom fluid. */
+  /**
+   * The fluid's state as the form asks for it: [id, temperature, fraction], "" for what is left to the table; null for a custom fluid.
+   * @returns {[string, string, string] | null}
+   */
   fluidState() {
     if (this.isCustom()) return null;
-    const value = (name) => (this.isShown(name) ? apiNumber(toSI(this.input(name).value, unitFactor(this.input(name)))) : "");
+    /** @param {string} name */
+    const value = (name) => (this.isShown(name) ? apiNumber(toSI(/** @type {FormControl} */ (this.input(name)).value, unitFactor(/** @type {FormControl} */ (this.input(name))))) : "");
     return [this.fluidSelect.value, value("temperature_c"), value("mass_fraction")];
   }
 
@@ -670,11 +815,13 @@ export class ParamsForm {
   onDragChange() {
     this.updateVisibility();
     const law = this.cat.law(this.input("drag")?.value);
+    /** @type {(name: string) => HTMLInputElement | null} */
     const box = (name) => this.form.querySelector(`input[name="methods"][value="${CSS.escape(name)}"]`);
     const checked = this.methodBoxes.filter((b) => b.checked).map((b) => b.value);
     const change = truthChange(law, checked, this.cat.truths.filter((t) => box(t)));
-    for (const name of change.uncheck) box(name).checked = false;
-    for (const name of change.check) box(name).checked = true;
+    // Every method of the catalogue has its box (the truths changed are among those that have one).
+    for (const name of change.uncheck) /** @type {HTMLInputElement} */ (box(name)).checked = false;
+    for (const name of change.check) /** @type {HTMLInputElement} */ (box(name)).checked = true;
     if (change.replaced) {
       const gone = change.uncheck.map((n) => this.cat.methodLabel(n).toLowerCase()).join(", ");
       const used = this.cat.methodLabel(law.truth).toLowerCase();
@@ -690,11 +837,11 @@ export class ParamsForm {
       if (kind === "number") this.setNumber(el, el.dataset.default ?? "");
       else if (kind === "text") el.value = el.dataset.default ?? "";
       else if (kind === "boolean") el.checked = el.dataset.default === "true";
-      else if (kind === "choice") el.value = el.dataset.default;
+      else if (kind === "choice") el.value = /** @type {string} */ (el.dataset.default);
     }
-    const defaults = this.form.dataset.defaultMethods.split(",");
+    const defaults = /** @type {string} */ (this.form.dataset.defaultMethods).split(",");
     for (const box of this.methodBoxes) box.checked = defaults.includes(box.value);
-    this.fluidSelect.value = this.form.dataset.defaultFluid;
+    this.fluidSelect.value = /** @type {string} */ (this.form.dataset.defaultFluid);
     this.clearErrors();
     this.showFluidInfo();
   }
@@ -754,7 +901,7 @@ export class ParamsForm {
     try {
       answer = await postJson(preset.endpoint, body);
     } catch (error) {
-      this.status(t("js.preset.failed", { preset: preset.label.toLowerCase(), error: error.message }), "error");
+      this.status(t("js.preset.failed", { preset: preset.label.toLowerCase(), error: /** @type {Error} */ (error).message }), "error");
       return false;
     }
     if (answer.status === 422 && answer.data) {
@@ -781,7 +928,7 @@ export class ParamsForm {
     for (const el of this.params()) {
       const name = el.dataset.param;
       if (!query.has(name) || ["fluid", "methods"].includes(el.dataset.kind)) continue;
-      const value = query.get(name);
+      const value = /** @type {string} */ (query.get(name));
       if (el.dataset.kind === "boolean") el.checked = linkBoolean(value);
       else if (el.dataset.kind === "choice") {
         if ([...el.options].some((o) => o.value === value)) el.value = value;
@@ -794,7 +941,7 @@ export class ParamsForm {
     const custom = query.get("fluid") === this.custom || (!query.has("fluid") && query.has("viscosity_pa_s"));
     if (custom) this.fluidSelect.value = this.custom;
     else if (query.has("fluid")) {
-      const id = query.get("fluid");
+      const id = /** @type {string} */ (query.get("fluid"));
       if (this.fluidById.has(id)) this.fluidSelect.value = id;
       else this.setFieldError("fluid", `fluid: unknown fluid id "${id}" in the link; choose one from the list`);
     }
@@ -811,7 +958,11 @@ export class ParamsForm {
 
 // ---------------------------------------------------------------- share state
 
-/** The page's address now holds the run's query: the share field and the permalink follow it. */
+/**
+ * The page's address now holds the run's query: the share field and the permalink follow it.
+ * @param {string} query
+ * @param {{field: HTMLInputElement, permalink: HTMLAnchorElement}} controls
+ */
 export function showShareLink(query, { field, permalink }) {
   history.replaceState(null, "", `${location.pathname}?${query}`);
   const url = location.href;
@@ -819,7 +970,11 @@ export function showShareLink(query, { field, permalink }) {
   permalink.href = url;
 }
 
-/** Copy the share link, or select it where the clipboard is not allowed. */
+/**
+ * Copy the share link, or select it where the clipboard is not allowed.
+ * @param {HTMLInputElement} field
+ * @param {HTMLElement} button
+ */
 export async function copyLink(field, button) {
   const url = field.value || location.href;
   try {

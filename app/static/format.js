@@ -7,12 +7,20 @@ const SUPERSCRIPT = { "-": "⁻", "+": "", 0: "⁰", 1: "¹", 2: "²", 3: "³", 
 const MINUS = "−";
 const DECIMAL_COMMA = new Set(["de"]); // languages that write 0,5 for a half
 
-/** Figures with the decimal separator of the page's language: "0.5" reads "0,5" in German. */
+/**
+ * Figures with the decimal separator of the page's language: "0.5" reads "0,5" in German.
+ * @param {string} text
+ * @returns {string}
+ */
 export function localDecimal(text) {
   return DECIMAL_COMMA.has(language()) ? text.replaceAll(".", ",") : text;
 }
 
-/** "⁻¹²" for -12. */
+/**
+ * "⁻¹²" for -12.
+ * @param {number | string} exponent
+ * @returns {string}
+ */
 export function superscript(exponent) {
   return String(exponent)
     .split("")
@@ -20,6 +28,7 @@ export function superscript(exponent) {
     .join("");
 }
 
+/** @param {string} mantissa */
 function stripZeros(mantissa) {
   return mantissa.includes(".") ? mantissa.replace(/0+$/, "").replace(/\.$/, "") : mantissa;
 }
@@ -27,6 +36,9 @@ function stripZeros(mantissa) {
 /**
  * A number with `digits` significant digits, as a person reads it: "0.0731", "−3.16421 × 10⁻⁹".
  * Powers of ten below 1e-4 and from 10^digits up; trailing zeros dropped; null and non-finite as "—".
+ * @param {number | null | undefined} value
+ * @param {number} [digits]
+ * @returns {string}
  */
 export function formatNumber(value, digits = 6) {
   if (value === null || value === undefined || !Number.isFinite(value)) return "—";
@@ -38,7 +50,12 @@ export function formatNumber(value, digits = 6) {
   return localDecimal(`${stripZeros(mantissa)} × 10${superscript(e)}`.replace("-", MINUS));
 }
 
-/** "10⁻³" for 0.001 (any exact power of ten); other values as formatNumber gives them with `digits` digits. */
+/**
+ * "10⁻³" for 0.001 (any exact power of ten); other values as formatNumber gives them with `digits` digits.
+ * @param {number} value
+ * @param {number} [digits]
+ * @returns {string}
+ */
 export function formatPower(value, digits = 3) {
   if (!(value > 0) || !Number.isFinite(value)) return formatNumber(value, digits);
   const e = Math.round(Math.log10(value));
@@ -46,13 +63,23 @@ export function formatPower(value, digits = 3) {
   return `10${superscript(e)}`;
 }
 
-/** A value and its unit: "0.0731 m"; "—" alone when there is no value. */
+/**
+ * A value and its unit: "0.0731 m"; "—" alone when there is no value.
+ * @param {number | null | undefined} value
+ * @param {string} [unit]
+ * @param {number} [digits]
+ * @returns {string}
+ */
 export function formatQuantity(value, unit, digits = 6) {
   const number = formatNumber(value, digits);
   return number === "—" || !unit ? number : `${number} ${unit}`;
 }
 
-/** An integer count with thin grouping: "10 000". */
+/**
+ * An integer count with thin grouping: "10 000".
+ * @param {number | null | undefined} value
+ * @returns {string}
+ */
 export function formatCount(value) {
   if (value === null || value === undefined || !Number.isFinite(value)) return "—";
   return Math.round(value)
@@ -60,7 +87,12 @@ export function formatCount(value) {
     .replace(/\B(?=(\d{3})+(?!\d))/g, " ");
 }
 
-/** A tick label on a linear axis whose ticks are `step` apart. */
+/**
+ * A tick label on a linear axis whose ticks are `step` apart.
+ * @param {number} value
+ * @param {number} step
+ * @returns {string}
+ */
 export function formatTick(value, step) {
   if (Math.abs(value) < step * 1e-9) return "0";
   const magnitude = Math.max(Math.abs(value), Math.abs(step));
@@ -74,7 +106,12 @@ export function formatTick(value, step) {
   return localDecimal(value.toFixed(decimals).replace("-", MINUS));
 }
 
-/** A clock reading with a resolution suited to the run's length. */
+/**
+ * A clock reading with a resolution suited to the run's length.
+ * @param {number} t
+ * @param {number} duration
+ * @returns {string}
+ */
 export function formatClock(t, duration) {
   const decimals = duration >= 1000 ? 0 : duration >= 100 ? 1 : duration >= 1 ? 2 : Math.min(6, 2 - Math.floor(Math.log10(duration)));
   return localDecimal(t.toFixed(decimals));

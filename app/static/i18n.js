@@ -7,8 +7,12 @@ const PLACEHOLDER = /\{([a-z_][a-z0-9_]*)\}/g;
 export const LANGUAGES = ["en", "de"];
 const DEFAULT_LANGUAGE = "en";
 
+/** @type {{language: string, messages: Record<string, string>}} */
 let state = { language: DEFAULT_LANGUAGE, messages: {} };
 
+/**
+ * @returns {any}
+ */
 function readBlock() {
   const node = globalThis.document?.getElementById?.("messages");
   return node ? JSON.parse(node.textContent) : null;
@@ -17,21 +21,34 @@ function readBlock() {
 const block = readBlock();
 if (block) state = { language: block.language ?? DEFAULT_LANGUAGE, messages: block.messages ?? {} };
 else if (typeof globalThis.document === "undefined" && globalThis.process?.versions?.node) {
-  const { readFileSync } = await import("node:fs");
+  // Node only: the page is checked against the DOM's types, not Node's, so the module is left untyped (any).
+  const { readFileSync } = await import(/** @type {string} */ ("node:fs"));
   state.messages = JSON.parse(readFileSync(new URL("../i18n/en.json", import.meta.url), "utf8"));
 }
 
-/** Use these messages (the tests' other language). */
+/**
+ * Use these messages (the tests' other language).
+ * @param {string} language
+ * @param {Record<string, string>} messages
+ */
 export function setMessages(language, messages) {
   state = { language, messages };
 }
 
-/** The page's language: "en" or "de". */
+/**
+ * The page's language: "en" or "de".
+ * @returns {string}
+ */
 export function language() {
   return state.language;
 }
 
-/** A message with its {placeholders} filled from `params`; an unknown key reads as itself, an unfilled placeholder stays. */
+/**
+ * A message with its {placeholders} filled from `params`; an unknown key reads as itself, an unfilled placeholder stays.
+ * @param {string} key
+ * @param {Record<string, unknown>} [params]
+ * @returns {string}
+ */
 export function t(key, params = {}) {
   const text = state.messages[key] ?? key;
   return text.replace(PLACEHOLDER, (whole, name) => (name in params ? String(params[name]) : whole));
@@ -40,6 +57,8 @@ export function t(key, params = {}) {
 /**
  * The language a browser with these preferred languages is given by the server (its Accept-Language), so that a share
  * link names `lang` only when the page is in another one.
+ * @param {readonly string[]} [preferred]
+ * @returns {string}
  */
 export function browserLanguage(preferred = globalThis.navigator?.languages ?? []) {
   for (const tag of preferred) {
@@ -49,12 +68,21 @@ export function browserLanguage(preferred = globalThis.navigator?.languages ?? [
   return DEFAULT_LANGUAGE;
 }
 
-/** A share link's query with `lang` added when the page's language is not the one the browser would be given. */
+/**
+ * A share link's query with `lang` added when the page's language is not the one the browser would be given.
+ * @param {string} query
+ * @param {readonly string[]} [preferred]
+ * @returns {string}
+ */
 export function withLanguage(query, preferred) {
   return language() === browserLanguage(preferred) ? query : `${query}${query ? "&" : ""}lang=${language()}`;
 }
 
-/** A fluid's name in the page's language (its `fluid.<id>.name` message), else the service's own name. */
+/**
+ * A fluid's name in the page's language (its `fluid.<id>.name` message), else the service's own name.
+ * @param {{id: string, name?: string} | null | undefined} fluid
+ * @returns {string}
+ */
 export function fluidName(fluid) {
   if (!fluid) return "";
   const key = `fluid.${fluid.id}.name`;

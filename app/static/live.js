@@ -6,6 +6,10 @@ import { pointerAt } from "./canvas.js";
 import { formatNumber } from "./format.js";
 import { t } from "./i18n.js";
 
+/** @import { FormControl, ParamsForm } from "./form.js" */
+/** @import { Player } from "./player.js" */
+/** @import { Scene } from "./scene.js" */
+
 /** Quiet time after the last move of a slider or key before the run is asked for [ms]: the service answers in a few. */
 export const LIVE_DEBOUNCE_MS = 90;
 /** Positions of a slider: fine enough that a step is under 1 % of a decade on a log slider. */
@@ -14,10 +18,16 @@ export const SLIDER_STEPS = 1000;
 const KEY_STEP = 0.01;
 
 /**
+ * A slider's scale and span [lo, hi] (null: the field's own bounds).
+ * @typedef {{scale: "log" | "linear", span: number[] | null}} LiveSpec
+ */
+
+/**
  * The sliders' spans: lab values a person explores by hand, inside the API's own bounds (which are wider:
  * they are what the service can run, not what a bench holds). Log sliders for quantities that span decades.
  * A span of null takes the field's own bounds as the page shows them (the temperature: the fluid model's range).
  */
+/** @type {Record<string, LiveSpec>} */
 export const LIVE_FIELDS = {
   mass_kg: { scale: "log", span: [1e-3, 10] },
   radius_m: { scale: "log", span: [1e-3, 0.2] },
@@ -27,20 +37,40 @@ export const LIVE_FIELDS = {
   temperature_c: { scale: "linear", span: null },
 };
 
-/** A slider's position (0 to SLIDER_STEPS) for a value, on a linear or log scale over [lo, hi]. */
+/**
+ * A slider's position (0 to SLIDER_STEPS) for a value, on a linear or log scale over [lo, hi].
+ * @param {number} value
+ * @param {number} lo
+ * @param {number} hi
+ * @param {string} scale
+ * @returns {number}
+ */
 export function sliderPosition(value, lo, hi, scale) {
   const f = scale === "log" ? Math.log(value / lo) / Math.log(hi / lo) : (value - lo) / (hi - lo);
   return Math.round(Math.min(1, Math.max(0, Number.isFinite(f) ? f : 0)) * SLIDER_STEPS);
 }
 
-/** The value at a slider position, rounded to three significant digits (what a hand sets). */
+/**
+ * The value at a slider position, rounded to three significant digits (what a hand sets).
+ * @param {number} position
+ * @param {number} lo
+ * @param {number} hi
+ * @param {string} scale
+ * @returns {number}
+ */
 export function sliderValue(position, lo, hi, scale) {
   const f = position / SLIDER_STEPS;
   const v = scale === "log" ? lo * (hi / lo) ** f : lo + (hi - lo) * f;
   return Number(v.toPrecision(3));
 }
 
-/** A field's slider span: its own, narrowed to the field's bounds [lo, hi] (text or numbers), or those bounds. */
+/**
+ * A field's slider span: its own, narrowed to the field's bounds [lo, hi] (text or numbers), or those bounds.
+ * @param {LiveSpec} spec
+ * @param {string | number | undefined} minimum
+ * @param {string | number | undefined} maximum
+ * @returns {number[] | null}
+ */
 export function sliderSpan(spec, minimum, maximum) {
   const lo = minimum === undefined || minimum === "" ? -Infinity : Number(minimum);
   const hi = maximum === undefined || maximum === "" ? Infinity : Number(maximum);
@@ -49,7 +79,13 @@ export function sliderSpan(spec, minimum, maximum) {
   return Number.isFinite(span[0]) && Number.isFinite(span[1]) && span[1] > span[0] ? span : null;
 }
 
-/** Calls `fn` once `ms` after the last of a burst of calls. */
+/**
+ * Calls `fn` once `ms` after the last of a burst of calls.
+ * @template {unknown[]} A
+ * @param {(...args: A) => void} fn
+ * @param {number} ms
+ * @returns {(...args: A) => void}
+ */
 function debounce(fn, ms) {
   let timer = 0;
   return (...args) => {
@@ -58,10 +94,38 @@ function debounce(fn, ms) {
   };
 }
 
+/**
+ * @typedef {object} LiveLinks the controls that share the run on screen
+ * @property {HTMLInputElement} share the share link's field
+ * @property {HTMLButtonElement} copy
+ * @property {HTMLAnchorElement[]} anchors the permalink and the downloads
+ */
+/**
+ * @typedef {object} LiveParts
+ * @property {ParamsForm} form
+ * @property {(options?: {live?: boolean, released?: boolean}) => void} run
+ * @property {HTMLElement} results
+ * @property {LiveLinks} links
+ * @property {Scene} scene
+ * @property {Player} player
+ * @property {HTMLElement[]} presets
+ * @property {HTMLElement} stale
+ */
+
 export class LiveBench {
+  /** @type {ParamsForm} */ form;
+  /** @type {LiveParts["run"]} */ run;
+  /** @type {HTMLElement} */ results;
+  /** @type {LiveLinks} */ links;
+  /** @type {Scene} */ scene;
+  /** @type {Player} */ player;
+  /** @type {HTMLElement[]} */ presets;
+  /** @type {HTMLElement} */ staleNote;
+
   /**
    * form: the ParamsForm; run({live}) asks for a run; results: the results section; links: the share field, copy
    * button, permalink and downloads; scene and player: the animation.
+   * @param {LiveParts} parts
    */
   constructor({ form, run, results, links, scene, player, presets, stale }) {
     Object.assign(this, { form, run, results, links, scene, player, presets, staleNote: stale });
@@ -82,6 +146,10 @@ export class LiveBench {
 
   // ------------------------------------------------ sliders
 
+  /**
+   * @param {string} name
+   * @param {LiveSpec} spec
+   */
   addSlider(name, spec) {
     const input = this.form.input(name);
     if (!input) return;
@@ -109,12 +177,18 @@ export class LiveBench {
     this.syncSlider(name);
   }
 
+  /**
+   * @param {string} name
+   */
   spanOf(name) {
     const { input, spec } = this.sliders.get(name);
     return sliderSpan(spec, input.dataset.minimum, input.dataset.maximum);
   }
 
-  /** Put a slider where its field's value is (after an edit, a preset, a link, a new temperature range). */
+  /**
+   * Put a slider where its field's value is (after an edit, a preset, a link, a new temperature range).
+   * @param {string} name
+   */
   syncSlider(name) {
     const { slider, input, spec } = this.sliders.get(name);
     const span = this.spanOf(name);
@@ -132,7 +206,10 @@ export class LiveBench {
 
   // ------------------------------------------------ out of date
 
-  /** After any edit: the presets no longer describe the form, and the results may not either. */
+  /**
+   * After any edit: the presets no longer describe the form, and the results may not either.
+   * @param {Event} [event]
+   */
   edited(event) {
     if (event?.isTrusted) this.pressPreset(null);
     this.checkStale();
@@ -145,6 +222,9 @@ export class LiveBench {
     this.setStale(this.form.readForm().query !== shown);
   }
 
+  /**
+   * @param {boolean} stale
+   */
   setStale(stale) {
     this.results.classList.toggle("is-stale", stale);
     this.results.dataset.stale = String(stale);
@@ -154,7 +234,7 @@ export class LiveBench {
     copy.disabled = stale;
     for (const a of anchors) {
       if (stale && a.hasAttribute("href")) {
-        a.dataset.href = a.getAttribute("href");
+        a.dataset.href = /** @type {string} */ (a.getAttribute("href"));
         a.removeAttribute("href");
         a.setAttribute("aria-disabled", "true");
       } else if (!stale && a.dataset.href) {
@@ -172,7 +252,10 @@ export class LiveBench {
     this.syncAll();
   }
 
-  /** Mark the preset that filled the form (null: none, after an edit). */
+  /**
+   * Mark the preset that filled the form (null: none, after an edit).
+   * @param {string | null | undefined} name
+   */
   pressPreset(name) {
     for (const button of this.presets) button.setAttribute("aria-pressed", String(button.dataset.preset === name));
   }
@@ -208,16 +291,25 @@ export class LiveBench {
   }
 
 
+  /**
+   * @param {PointerEvent} event
+   */
   onSphere(event) {
     const [px, py] = pointerAt(event);
     return this.scene.hitsSphere(px, py);
   }
 
+  /**
+   * @param {PointerEvent} event
+   */
   holdAt(event) {
     const [px, py] = pointerAt(event);
     this.setStart(this.scene.positionAt(px, py));
   }
 
+  /**
+   * @param {KeyboardEvent} event
+   */
   sphereKey(event) {
     // x grows to the right in a horizontal tank and downwards in a vertical one: both keys of each pair agree.
     const sign = { ArrowRight: 1, ArrowDown: 1, ArrowLeft: -1, ArrowUp: -1 }[event.key];
@@ -230,9 +322,12 @@ export class LiveBench {
     this.liveRun();
   }
 
-  /** Hold the sphere at x [m] (clamped to the field's bounds and the drawn tank) and write it into the form. */
+  /**
+   * Hold the sphere at x [m] (clamped to the field's bounds and the drawn tank) and write it into the form.
+   * @param {number} x
+   */
   setStart(x) {
-    const input = this.form.input("initial_position_m");
+    const input = /** @type {FormControl} */ (this.form.input("initial_position_m"));
     const [lo, hi] = this.scene.heldRange();
     const min = Math.max(lo, Number(input.dataset.minimum ?? -Infinity));
     const max = Math.min(hi, Number(input.dataset.maximum ?? Infinity));
@@ -245,7 +340,7 @@ export class LiveBench {
   }
 
   describeSphere() {
-    const input = this.form.input("initial_position_m");
+    const input = /** @type {FormControl} */ (this.form.input("initial_position_m"));
     const canvas = this.scene.canvas;
     canvas.setAttribute("aria-label", t("js.live.sphere_label"));
     canvas.setAttribute("aria-valuemin", input.dataset.minimum ?? "");

@@ -21,7 +21,16 @@ import { initUncertainty } from "./uncertainty.js";
 import { Scene } from "./scene.js";
 import { initStudies } from "./studies.js";
 
-const $ = (id) => document.getElementById(id);
+/** @import { Run } from "./run.js" */
+
+/**
+ * The page's element of this id, typed as the caller takes it (an input where a field is read): the template writes
+ * every id the page asks for.
+ * @template {HTMLElement} [T=HTMLElement]
+ * @param {string} id
+ * @returns {T}
+ */
+const $ = (id) => /** @type {T} */ (document.getElementById(id));
 const catalogue = readCatalogue();
 const colors = theme();
 const results = $("results");
@@ -65,9 +74,12 @@ const tools = new BenchTools(scene, player, {
   laps: $("watch-laps"),
 });
 
+/** @type {Run | null} */
 let current = null; // the run on screen
 let runCount = 0;
+/** @type {AbortController | null} */
 let controller = null;
+/** @type {string | null} */
 let jsonUrl = null;
 
 /** Phones: the results are far below the controls, so a run asked for by a button brings them into view. */
@@ -109,8 +121,8 @@ async function run({ live = false, released = false } = {}) {
     setStatus(t(n > 1 ? "js.run.ran_many" : "js.run.ran_one", { n, samples: formatCount(answer.data.t_s.length), ms }), "ok");
     showShareLink(withLanguage(form.linkQuery(query)), { field: $("share-url"), permalink: $("permalink") });
   } catch (error) {
-    if (error.name === "AbortError") return;
-    setStatus(t("js.run.failed", { error: error.message }), "error");
+    if (/** @type {Error} */ (error).name === "AbortError") return;
+    setStatus(t("js.run.failed", { error: /** @type {Error} */ (error).message }), "error");
   } finally {
     results.setAttribute("aria-busy", "false");
   }
@@ -130,7 +142,7 @@ function show(data, query, text, keepTime = false) {
   figures.show(current);
   showPinned();
   const vertical = p.orientation === "vertical";
-  $("scene").closest(".scene-box").classList.toggle("is-vertical", vertical);
+  /** @type {Element} */ ($("scene").closest(".scene-box")).classList.toggle("is-vertical", vertical);
   scene.setData({
     t: current.t,
     radius: p.radius_m,
@@ -146,13 +158,13 @@ function show(data, query, text, keepTime = false) {
   });
 
   // The downloads: the CSV of the share link's query, the JSON of this very answer.
-  $("download-csv").href = `/simulate?${query}&format=csv`;
+  /** @type {HTMLAnchorElement} */ ($("download-csv")).href = `/simulate?${query}&format=csv`;
   if (jsonUrl) URL.revokeObjectURL(jsonUrl);
   jsonUrl = URL.createObjectURL(new Blob([text], { type: "application/json" }));
-  $("download-json").href = jsonUrl;
+  /** @type {HTMLAnchorElement} */ ($("download-json")).href = jsonUrl;
   const name = runFileName(p);
-  $("download-csv").download = `${name}.csv`;
-  $("download-json").download = `${name}.json`;
+  /** @type {HTMLAnchorElement} */ ($("download-csv")).download = `${name}.csv`;
+  /** @type {HTMLAnchorElement} */ ($("download-json")).download = `${name}.json`;
 
   results.dataset.state = "ready";
   results.dataset.run = String(runCount);
@@ -187,7 +199,7 @@ const bench = new LiveBench({
   results,
   scene,
   player,
-  presets: [...document.querySelectorAll("[data-preset]")],
+  presets: [.../** @type {NodeListOf<HTMLElement>} */ (document.querySelectorAll("[data-preset]"))],
   stale: $("stale-note"),
   links: {
     share: $("share-url"),
@@ -223,7 +235,7 @@ $("params").addEventListener("submit", (event) => {
   run();
 });
 $("reset").addEventListener("click", () => form.setDefaults());
-for (const button of document.querySelectorAll("[data-preset]")) {
+for (const button of /** @type {NodeListOf<HTMLButtonElement>} */ (document.querySelectorAll("[data-preset]"))) {
   button.addEventListener("click", async () => {
     if (await form.usePreset(button.dataset.preset)) {
       bench.pressPreset(button.dataset.preset);
@@ -239,7 +251,7 @@ $("energy-method").addEventListener("change", () => {
 $("copy-link").addEventListener("click", () => copyLink($("share-url"), $("copy-link")));
 // A unit changed: the same run, so the link (which says the form's units) follows at once.
 $("params").addEventListener("change", (event) => {
-  if (!event.target.matches("select[data-unit-for]") || !current || results.dataset.stale === "true") return;
+  if (!/** @type {Element} */ (event.target).matches("select[data-unit-for]") || !current || results.dataset.stale === "true") return;
   showShareLink(withLanguage(form.linkQuery(results.dataset.query)), { field: $("share-url"), permalink: $("permalink") });
 });
 
@@ -264,7 +276,7 @@ async function start() {
     if (!answer.ok || !Array.isArray(answer.data)) throw new Error(t("js.fluids.http", { status: answer.status }));
     form.setFluids(answer.data);
   } catch (error) {
-    setStatus(t("js.fluids.failed", { error: error.message }), "error");
+    setStatus(t("js.fluids.failed", { error: /** @type {Error} */ (error).message }), "error");
   }
   if (!form.applyQuery(location.search)) form.setDefaults();
   if (form.hasErrors()) {
@@ -277,11 +289,11 @@ async function start() {
 start();
 
 // The language switch: the same page in the other language, keeping the address's query (the run on screen).
-for (const link of document.querySelectorAll(".languages a[data-lang]")) {
+for (const link of /** @type {NodeListOf<HTMLAnchorElement>} */ (document.querySelectorAll(".languages a[data-lang]"))) {
   link.addEventListener("click", (event) => {
     event.preventDefault();
     const query = new URLSearchParams(location.search);
-    query.set("lang", link.dataset.lang);
+    query.set("lang", /** @type {string} */ (link.dataset.lang));
     location.assign(`${location.pathname}?${query.toString().replaceAll("%2C", ",")}`);
   });
 }

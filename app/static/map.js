@@ -7,7 +7,18 @@ import { formatNumber } from "./format.js";
 import { t } from "./i18n.js";
 import { Study } from "./studies.js";
 
-const $ = (id) => document.getElementById(id);
+/** @import { Palette } from "./canvas.js" */
+/** @import { Catalogue } from "./catalogue.js" */
+/** @import { ParamsForm } from "./form.js" */
+
+/**
+ * The page's element of this id, typed as the caller takes it (an input where a field is read): the template writes
+ * every id the page asks for.
+ * @template {HTMLElement} [T=HTMLElement]
+ * @param {string} id
+ * @returns {T}
+ */
+const $ = (id) => /** @type {T} */ (document.getElementById(id));
 
 /** The form's fields a sweep's base takes: the sphere, the law, the fluid and the duration. */
 export const MAP_BASE_FIELDS = [
@@ -16,14 +27,25 @@ export const MAP_BASE_FIELDS = [
   "container_radius_m", "fluid", "temperature_c", "mass_fraction", "viscosity_pa_s", "density_kg_m3", "duration_s",
 ]; // prettier-ignore
 
-/** The value's position in [0, 1] on a linear or logarithmic scale from lo to hi (null for a missing value). */
+/**
+ * The value's position in [0, 1] on a linear or logarithmic scale from lo to hi (null for a missing value).
+ * @param {number | null | undefined} value
+ * @param {number} lo
+ * @param {number} hi
+ * @param {boolean} log
+ * @returns {number | null}
+ */
 export function scaleOf(value, lo, hi, log) {
   if (value === null || value === undefined || !Number.isFinite(value) || (log && value <= 0)) return null;
   const [a, b, v] = log ? [Math.log10(lo), Math.log10(hi), Math.log10(value)] : [lo, hi, value];
   return b > a ? Math.min(1, Math.max(0, (v - a) / (b - a))) : 0.5;
 }
 
-/** A perceptually ordered ramp (dark blue to yellow, as viridis) at u in [0, 1]. */
+/**
+ * A perceptually ordered ramp (dark blue to yellow, as viridis) at u in [0, 1].
+ * @param {number} u
+ * @returns {string}
+ */
 export function ramp(u) {
   const stops = [
     [68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37],
@@ -36,6 +58,10 @@ export function ramp(u) {
 }
 
 class Heatmap extends LayeredCanvas {
+  /**
+   * @param {HTMLCanvasElement} canvas
+   * @param {Palette} colors
+   */
   constructor(canvas, colors) {
     super(canvas);
     this.colors = colors;
@@ -51,6 +77,11 @@ class Heatmap extends LayeredCanvas {
     this.present((ctx) => this.drawCursor(ctx));
   }
 
+  /**
+   * @param {number} x
+   * @param {number} y
+   * @returns {[number, number] | null}
+   */
   cellAt(x, y) {
     if (!this.data) return null;
     const { left, top, right, bottom } = this.box;
@@ -62,6 +93,12 @@ class Heatmap extends LayeredCanvas {
     return i >= 0 && i < n0 && j >= 0 && j < n1 ? [i, j] : null;
   }
 
+  /**
+   * @override
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} width
+   * @param {number} height
+   */
   draw(ctx, width, height) {
     const c = this.colors;
     ctx.fillStyle = c.paper;
@@ -142,6 +179,9 @@ class Heatmap extends LayeredCanvas {
     if (log) ctx.fillText(t("js.map.log_scale"), sx + 16, top + h / 2);
   }
 
+  /**
+   * @param {CanvasRenderingContext2D} ctx
+   */
   drawCursor(ctx) {
     if (!this.data || !this.cursor) return;
     const { left, top, right, bottom } = this.box;
@@ -155,6 +195,11 @@ class Heatmap extends LayeredCanvas {
   }
 }
 
+/**
+ * @param {ParamsForm} page
+ * @param {Palette} colors
+ * @param {Catalogue} catalogue
+ */
 export function initMap(page, colors, catalogue) {
   /** A swept field as the form names it: its label and unit ("Radius r [m]"), the API name where it has none. */
   const fieldText = (name) => {
@@ -162,18 +207,20 @@ export function initMap(page, colors, catalogue) {
     if (!f?.label) return name;
     return `${f.label}${f.symbol ? ` ${f.symbol}` : ""}${f.unit && f.unit !== "1" ? ` [${f.unit}]` : ""}`;
   };
+  /** @type {HTMLCanvasElement} */
   const canvas = $("plot-map");
   const heatmap = new Heatmap(canvas, colors);
   heatmap.onResize = () => heatmap.present((ctx) => heatmap.drawCursor(ctx));
   const readout = $("map-readout");
+  /** @type {any} the answer of POST /sweep on screen */
   let answer = null;
   const regimeColours = Object.fromEntries(catalogue.regimes.map((r) => [r.name, r.colour]));
   const regimeLabels = Object.fromEntries(catalogue.regimes.map((r) => [r.name, catalogue.regimeLabel(r.name)]));
 
   function axis(k) {
-    const field = $(`map-field-${k}`).value;
-    const body = { field, from: Number($(`map-from-${k}`).value), to: Number($(`map-to-${k}`).value), count: Number($(`map-count-${k}`).value) };
-    body.scale = $(`map-scale-${k}`).value;
+    const field = /** @type {HTMLSelectElement} */ ($(`map-field-${k}`)).value;
+    const body = { field, from: Number(/** @type {HTMLInputElement} */ ($(`map-from-${k}`)).value), to: Number(/** @type {HTMLInputElement} */ ($(`map-to-${k}`)).value), count: Number(/** @type {HTMLInputElement} */ ($(`map-count-${k}`)).value) };
+    body.scale = /** @type {HTMLSelectElement} */ ($(`map-scale-${k}`)).value;
     return body;
   }
 
@@ -182,14 +229,14 @@ export function initMap(page, colors, catalogue) {
     const axes = [axis(0), axis(1)];
     for (const a of axes) delete body[a.field];
     if (axes[0].field === axes[1].field) errors.push(["form", t("js.map.same_fields")]);
-    return { errors, body: { base: body, axes, metrics: [$("map-metric").value, "damping_ratio"].filter((m, i, all) => all.indexOf(m) === i) } };
+    return { errors, body: { base: body, axes, metrics: [/** @type {HTMLSelectElement} */ ($("map-metric")).value, "damping_ratio"].filter((m, i, all) => all.indexOf(m) === i) } };
   }
 
   function show(i, j) {
     if (!answer) return;
     heatmap.cursor = [i, j];
     heatmap.present((ctx) => heatmap.drawCursor(ctx));
-    const metric = $("map-metric").value;
+    const metric = /** @type {HTMLSelectElement} */ ($("map-metric")).value;
     const [a, b] = answer.axes;
     const v = answer.metrics[metric][i][j];
     const unit = answer.units[metric] && answer.units[metric] !== "1" ? ` ${answer.units[metric]}` : "";
@@ -239,7 +286,7 @@ export function initMap(page, colors, catalogue) {
 
   function render(data) {
     answer = data;
-    const metric = $("map-metric").value;
+    const metric = /** @type {HTMLSelectElement} */ ($("map-metric")).value;
     const cells = data.metrics[metric];
     const flat = cells.flat().filter((v) => typeof v === "number" && Number.isFinite(v));
     const positive = flat.filter((v) => v > 0);

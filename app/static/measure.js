@@ -9,7 +9,17 @@ import { fluidName, t } from "./i18n.js";
 import { Plot } from "./plot.js";
 import { Study } from "./studies.js";
 
-const $ = (id) => document.getElementById(id);
+/** @import { Palette } from "./canvas.js" */
+/** @import { ParamsForm } from "./form.js" */
+
+/**
+ * The page's element of this id, typed as the caller takes it (an input where a field is read): the template writes
+ * every id the page asks for.
+ * @template {HTMLElement} [T=HTMLElement]
+ * @param {string} id
+ * @returns {T}
+ */
+const $ = (id) => /** @type {T} */ (document.getElementById(id));
 
 /** The form's fields a fit takes: the sphere, the spring, the law and the fluid (not the numerics of a run). */
 export const FIT_FORM_FIELDS = [
@@ -30,7 +40,11 @@ export const UNKNOWN_LABELS = {
   time_offset_s: "js.measure.unknown.time_offset",
 };
 
-/** An unknown's name as the estimates' table shows it ("Viscosity η"); the service's own for one it adds. */
+/**
+ * An unknown's name as the estimates' table shows it ("Viscosity η"); the service's own for one it adds.
+ * @param {string} name
+ * @returns {string}
+ */
 export function unknownLabel(name) {
   return name in UNKNOWN_LABELS ? t(UNKNOWN_LABELS[name]) : name;
 }
@@ -39,7 +53,11 @@ export function unknownLabel(name) {
 const DELIMITERS = { tab: "js.measure.delimiter.tab", semicolon: "js.measure.delimiter.semicolon", comma: "js.measure.delimiter.comma", spaces: "js.measure.delimiter.spaces" };
 const SIGNS = { "as in the file": "js.measure.sign.as_in_file", "inverted: the file's positions negated": "js.measure.sign.inverted" };
 
-/** "0.0823 ± 0.0006 Pa s" for an estimate. */
+/**
+ * "0.0823 ± 0.0006 Pa s" for an estimate.
+ * @param {{value: number, standard_error: number | null, unit: string}} e
+ * @returns {string}
+ */
 export function estimateText(e) {
   const error = e.standard_error === null ? t("js.measure.not_determined") : ` ± ${formatNumber(e.standard_error, 2)}`;
   return `${formatNumber(e.value, 4)}${error} ${e.unit}`;
@@ -64,9 +82,14 @@ export function fitBody(formBody, { text, unknowns, column, track, positionUnit,
   return body;
 }
 
+/**
+ * @param {ParamsForm} page
+ * @param {Palette} colors
+ */
 export function initMeasure(page, colors) {
+  /** @type {HTMLTextAreaElement} */
   const text = $("fit-text");
-  const boxes = [...document.querySelectorAll('input[name="fit-unknown"]')];
+  const boxes = [.../** @type {NodeListOf<HTMLInputElement>} */ (document.querySelectorAll('input[name="fit-unknown"]'))];
   const fitPlot = new Plot($("plot-fit"), { xLabel: "t [s]", yLabel: "x [m]", timeCursor: false, colors });
   const residualPlot = new Plot($("plot-residuals"), { xLabel: "t [s]", yLabel: t("js.measure.residual_axis"), timeCursor: false, colors });
   for (const plot of [fitPlot, residualPlot]) plot.onResize = () => plot.present();
@@ -75,10 +98,9 @@ export function initMeasure(page, colors) {
   residualPlot.present();
 
   $("fit-file").addEventListener("change", async (event) => {
-    const file = event.target.files?.[0];
+    const file = /** @type {HTMLInputElement} */ (event.target).files?.[0];
     if (!file) return;
     text.value = await file.text();
-    $("fit-text-error").hidden = true;
   });
   $("fit-sample").addEventListener("click", async () => {
     const meta = await getJson(new URL("sample-record.json", import.meta.url));
@@ -97,11 +119,11 @@ export function initMeasure(page, colors) {
     const own = {
       text: text.value,
       unknowns,
-      column: $("fit-column").value.trim(),
-      track: $("fit-track").value.trim(),
-      positionUnit: $("fit-unit").value,
-      uncertainty: $("fit-uncertainty").value.trim(),
-      invert: $("fit-invert").checked,
+      column: /** @type {HTMLInputElement} */ ($("fit-column")).value.trim(),
+      track: /** @type {HTMLInputElement} */ ($("fit-track")).value.trim(),
+      positionUnit: /** @type {HTMLSelectElement} */ ($("fit-unit")).value,
+      uncertainty: /** @type {HTMLInputElement} */ ($("fit-uncertainty")).value.trim(),
+      invert: /** @type {HTMLInputElement} */ ($("fit-invert")).checked,
     };
     return { errors, body: fitBody(body, own) };
   }
@@ -117,12 +139,12 @@ export function initMeasure(page, colors) {
     ]);
     fitPlot.present();
     residualPlot.present();
-    const tbody = $("fit-estimates").tBodies[0];
+    const tbody = /** @type {HTMLTableElement} */ ($("fit-estimates")).tBodies[0];
     tbody.replaceChildren(
       ...Object.entries(answer.estimates).map(([name, e]) => {
         const row = el("tr");
         row.append(el("th", "", unknownLabel(name)), el("td", "num", estimateText(e)));
-        row.firstChild.scope = "row";
+        /** @type {HTMLTableCellElement} */ (row.firstChild).scope = "row";
         return row;
       }),
     );
@@ -155,7 +177,7 @@ export function initMeasure(page, colors) {
       unit: m.position_unit,
       sign: m.sign_convention in SIGNS ? t(SIGNS[m.sign_convention]) : m.sign_convention,
     });
-    const matches = $("fit-matches").querySelector("ul");
+    const matches = /** @type {HTMLUListElement} */ ($("fit-matches").querySelector("ul"));
     const found = answer.matching_fluids ?? [];
     matches.replaceChildren(
       ...(found.length
@@ -166,7 +188,7 @@ export function initMeasure(page, colors) {
     );
     const warnings = $("fit-warnings");
     warnings.hidden = !answer.warnings.length;
-    warnings.querySelector("ul").replaceChildren(...answer.warnings.map((w) => el("li", "", w)));
+    /** @type {HTMLUListElement} */ (warnings.querySelector("ul")).replaceChildren(...answer.warnings.map((w) => el("li", "", w)));
     const eta = answer.estimates.viscosity_pa_s;
     return eta ? t("js.measure.fitted_eta", { estimate: estimateText(eta) }) : t("js.measure.fitted");
   }

@@ -8,6 +8,13 @@ export const NOISE = 1e-6;
 /**
  * The vertex of the parabola through three samples (t0, y0), (t1, y1), (t2, y2), t0 < t1 < t2, where y1 is the
  * largest: {t, y}. The middle sample itself when the three are not concave.
+ * @param {number} t0
+ * @param {number} y0
+ * @param {number} t1
+ * @param {number} y1
+ * @param {number} t2
+ * @param {number} y2
+ * @returns {{t: number, y: number}}
  */
 export function vertex(t0, y0, t1, y1, t2, y2) {
   const d1 = (y1 - y0) / (t1 - t0);
@@ -25,6 +32,10 @@ export function vertex(t0, y0, t1, y1, t2, y2) {
  * usually). A swing whose largest sample is the first or the last one (the release at rest, a run cut short) gives
  * no peak; samples after the first missing one (a diverged method) are not read.
  * Returns [{t, x, amplitude}] (amplitude: |x − equilibrium| at the peak).
+ * @param {ArrayLike<number>} t
+ * @param {ArrayLike<number>} x
+ * @param {number} [equilibrium]
+ * @returns {{t: number, x: number, amplitude: number}[]}
  */
 export function findPeaks(t, x, equilibrium = 0) {
   let n = Math.min(t.length, x.length);
@@ -68,7 +79,11 @@ export function findPeaks(t, x, equilibrium = 0) {
   return peaks;
 }
 
-/** The mean and the sample standard deviation (0 for a single value) of a list of numbers. */
+/**
+ * The mean and the sample standard deviation (0 for a single value) of a list of numbers.
+ * @param {number[]} values
+ * @returns {Spread}
+ */
 export function meanAndSpread(values) {
   const n = values.length;
   if (!n) return { mean: NaN, spread: NaN, count: 0 };
@@ -78,8 +93,18 @@ export function meanAndSpread(values) {
 }
 
 /**
+ * @typedef {{mean: number, spread: number, count: number}} Spread
+ */
+/**
+ * @typedef {{oscillating: false, count: number, period: null, decrement: null}
+ *   | {oscillating: true, count: number, period: Spread, decrement: Spread}} PeakMeasures
+ */
+
+/**
  * What the peaks measure: the period (the mean spacing of successive peaks, with its spread) and the logarithmic
  * decrement (the mean of ln(A_n / A_{n+1})); `oscillating: false` with fewer than two peaks.
+ * @param {{t: number, amplitude: number}[]} peaks
+ * @returns {PeakMeasures}
  */
 export function measurePeaks(peaks) {
   if (peaks.length < 2) return { oscillating: false, count: peaks.length, period: null, decrement: null };
@@ -92,7 +117,13 @@ export function measurePeaks(peaks) {
   return { oscillating: true, count: peaks.length, period: meanAndSpread(spacings), decrement: meanAndSpread(ratios) };
 }
 
-/** The peaks of a method's x(t) and what they measure: {peaks, oscillating, count, period, decrement}. */
+/**
+ * The peaks of a method's x(t) and what they measure: {peaks, oscillating, count, period, decrement}.
+ * @param {ArrayLike<number>} t
+ * @param {ArrayLike<number>} x
+ * @param {number} [equilibrium]
+ * @returns {PeakMeasures & {peaks: {t: number, x: number, amplitude: number}[]}}
+ */
 export function readPeaks(t, x, equilibrium = 0) {
   const peaks = findPeaks(t, x, equilibrium);
   return { peaks, ...measurePeaks(peaks) };

@@ -7,7 +7,17 @@ import { formatNumber } from "./format.js";
 import { fluidName, t } from "./i18n.js";
 import { drawingOrder } from "./run.js";
 
-/** Values `y` on times `tp` read at times `t` by linear interpolation; NaN outside [tp[0], tp[end]]. */
+/** @import { Series } from "./plot.js" */
+/** @import { Run } from "./run.js" */
+/** @import { Scene } from "./scene.js" */
+
+/**
+ * Values `y` on times `tp` read at times `t` by linear interpolation; NaN outside [tp[0], tp[end]].
+ * @param {ArrayLike<number>} t
+ * @param {ArrayLike<number>} tp
+ * @param {ArrayLike<number>} y
+ * @returns {Float64Array}
+ */
 export function resample(t, tp, y) {
   const out = new Float64Array(t.length);
   const loc = [0, 0];
@@ -23,7 +33,12 @@ export function resample(t, tp, y) {
   return out;
 }
 
-/** What sets a run apart, in a line: fluid, sphere and spring, start, drag law (the request's own values). */
+/**
+ * What sets a run apart, in a line: fluid, sphere and spring, start, drag law (the request's own values).
+ * @param {any} p the request's parameters, as the service echoes them
+ * @param {(law: string) => string} [dragLabel]
+ * @returns {string}
+ */
 export function setupLabel(p, dragLabel = (law) => law) {
   const unit = (v, u) => `${formatNumber(v, 4)} ${u}`;
   const name = fluidName(p.fluid) || t("js.pinned.custom_fluid");
@@ -38,21 +53,44 @@ export function setupLabel(p, dragLabel = (law) => law) {
   ].join(", ");
 }
 
+/**
+ * @typedef {object} PinnedControls
+ * @property {HTMLElement} pin the button that pins and unpins
+ * @property {HTMLElement} panel
+ * @property {HTMLElement} label
+ * @property {HTMLElement} box
+ */
+
 export class PinnedRun {
-  /** scene: the pinned tank's Scene; controls: {pin (button), panel, label, box}; dragLabel(id): a drag law's label. */
+  /** @type {Scene} */ scene;
+  /** @type {PinnedControls} */ controls;
+  /** @type {(law: string) => string} */ dragLabel;
+
+  /**
+   * scene: the pinned tank's Scene; controls: {pin (button), panel, label, box}; dragLabel(id): a drag law's label.
+   * @param {Scene} scene
+   * @param {PinnedControls} controls
+   * @param {(law: string) => string} [dragLabel]
+   */
   constructor(scene, controls, dragLabel = (law) => law) {
     Object.assign(this, { scene, controls, dragLabel });
     this.run = null;
     this.loc = [0, 0];
   }
 
-  /** Pin `run` (the run on screen), or unpin when one is pinned. Returns whether a run is pinned now. */
+  /**
+   * Pin `run` (the run on screen), or unpin when one is pinned. Returns whether a run is pinned now.
+   * @param {Run | null} run
+   */
   toggle(run) {
     if (this.run || !run) this.clear();
     else this.pin(run);
     return Boolean(this.run);
   }
 
+  /**
+   * @param {Run} run
+   */
   pin(run) {
     this.run = run;
     const p = run.data.parameters;
@@ -83,7 +121,10 @@ export class PinnedRun {
     c.pin.setAttribute("aria-pressed", "false");
   }
 
-  /** Draw the pinned tank at time t [s] of the shared clock (held at its end past its duration). */
+  /**
+   * Draw the pinned tank at time t [s] of the shared clock (held at its end past its duration).
+   * @param {number} t
+   */
   renderAt(t) {
     const run = this.run;
     if (!run) return;
@@ -96,7 +137,11 @@ export class PinnedRun {
     this.scene.canvas.dataset.time = String(Math.min(t, run.duration));
   }
 
-  /** The pinned run's x(t), each method dotted, on the current run's grid: for the position plot. */
+  /**
+   * The pinned run's x(t), each method dotted, on the current run's grid: for the position plot.
+   * @param {Run} current
+   * @returns {Series[]}
+   */
   positionSeries(current) {
     if (!this.run) return [];
     return drawingOrder(this.run).map((m) => ({

@@ -5,13 +5,26 @@ import { locate } from "./canvas.js";
 import { formatClock, formatNumber, localDecimal } from "./format.js";
 import { t } from "./i18n.js";
 
-/** The player's speed at a slider position v (−1 to 1): 10^v times real time, and how it reads ("0.1×"). */
+/** @import { Run } from "./run.js" */
+/** @import { Scene } from "./scene.js" */
+
+/**
+ * The player's speed at a slider position v (−1 to 1): 10^v times real time, and how it reads ("0.1×").
+ * @param {number} v
+ * @returns {{speed: number, text: string}}
+ */
 export function speedOf(v) {
   const speed = 10 ** v;
   return { speed, text: `${speed < 1 ? localDecimal(speed.toFixed(2).replace(/0$/, "")) : formatNumber(speed, 2)}×` };
 }
 
-/** The sample time before t on the grid (0 at the start). */
+/**
+ * The sample time before t on the grid (0 at the start).
+ * @param {ArrayLike<number>} grid
+ * @param {number} t
+ * @param {number[]} [loc]
+ * @returns {number}
+ */
 export function previousSample(grid, t, loc = [0, 0]) {
   const [i, f] = locate(grid, t, loc, loc[0]);
   if (f > 0 && f < 1) return grid[i];
@@ -19,7 +32,13 @@ export function previousSample(grid, t, loc = [0, 0]) {
   return grid[Math.max(0, at - 1)];
 }
 
-/** The next sample time after t on the grid (the last one at the end). */
+/**
+ * The next sample time after t on the grid (the last one at the end).
+ * @param {ArrayLike<number>} grid
+ * @param {number} t
+ * @param {number[]} [loc]
+ * @returns {number}
+ */
 export function nextSample(grid, t, loc = [0, 0]) {
   const [i] = locate(grid, t, loc, loc[0]);
   const last = grid.length - 1;
@@ -28,10 +47,37 @@ export function nextSample(grid, t, loc = [0, 0]) {
   return next;
 }
 
+/**
+ * @typedef {object} PlayerControls
+ * @property {HTMLElement} play
+ * @property {HTMLElement} restart
+ * @property {HTMLElement} step
+ * @property {HTMLElement} [stepBack]
+ * @property {HTMLInputElement} speed
+ * @property {HTMLElement} speedValue
+ * @property {HTMLInputElement} scrub
+ * @property {HTMLElement} clock
+ * @property {HTMLElement} note
+ */
+/**
+ * What the player draws a cursor on each frame: a plot or the energy bars.
+ * @typedef {import("./plot.js").Plot | import("./energybars.js").EnergyBars} Cursored
+ */
+
 export class Player {
-  /** controls: {play, restart, step, speed, speedValue, scrub, clock, note} elements. */
+  /** @type {Scene} */ scene;
+  /** @type {Cursored[]} */ plots;
+  /** @type {PlayerControls} */ controls;
+
+  /**
+   * controls: {play, restart, step, speed, speedValue, scrub, clock, note} elements.
+   * @param {Scene} scene
+   * @param {Cursored[]} plots
+   * @param {PlayerControls} controls
+   */
   constructor(scene, plots, controls) {
     Object.assign(this, { scene, plots, controls });
+    /** @type {Run | null} */
     this.run = null;
     this.t = 0;
     this.playing = false;
@@ -48,7 +94,7 @@ export class Player {
     this.onFrame = []; // (t) => void after each frame (the stopwatch's reading)
     this.observer = new IntersectionObserver((entries) => {
       for (const entry of entries) {
-        const plot = plots.find((p) => p.canvas === entry.target);
+        const plot = /** @type {Cursored} */ (plots.find((p) => p.canvas === entry.target)); // only theirs are observed
         if (entry.isIntersecting) this.visible.add(plot);
         else this.visible.delete(plot);
       }
@@ -76,7 +122,11 @@ export class Player {
     this.speedFromSlider();
   }
 
-  /** A new run: back to t = 0, or (`keep`: a live change of the same bench) on from the same time, playing if it was. */
+  /**
+   * A new run: back to t = 0, or (`keep`: a live change of the same bench) on from the same time, playing if it was.
+   * @param {Run} run
+   * @param {boolean} [keep]
+   */
   setRun(run, keep = false) {
     this.run = run;
     this.loc = [0, 0];
@@ -114,14 +164,17 @@ export class Player {
     this.controls.play.setAttribute("aria-pressed", "false");
   }
 
+  /**
+   * @param {number} now
+   */
   tick(now) {
     if (!this.playing) return;
     const dt = Math.min(0.25, Math.max(0, (now - this.last) / 1000));
     this.last = now;
     this.t += dt * this.speed;
-    if (this.t >= this.run.duration) {
+    if (this.t >= /** @type {Run} */ (this.run).duration) {
       // Paused before the last frame, so that it is drawn in full: the slider reaches the end.
-      this.t = this.run.duration;
+      this.t = /** @type {Run} */ (this.run).duration;
       this.pause();
       this.render();
       return;
@@ -146,6 +199,9 @@ export class Player {
     this.draw();
   }
 
+  /**
+   * @param {number} t
+   */
   seek(t) {
     this.t = Math.max(0, Math.min(this.run ? this.run.duration : 0, t));
     this.draw();

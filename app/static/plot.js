@@ -6,14 +6,52 @@ import { LayeredCanvas, drawAxisLabels, sample } from "./canvas.js";
 import { formatNumber, formatQuantity } from "./format.js";
 import { t } from "./i18n.js";
 
+/** @import { FrameDrawer, Palette } from "./canvas.js" */
+
 /**
  * series: [{x: Float64Array, y: Float64Array, color, dash?: number[], width?, label, scale?: boolean, markers?: boolean,
  *   joined?: boolean, every?: number}]
  * (markers: a square of half-side `width` at each point, no line; joined: a line and a dot at each point)
  * All series share one sample index (the response's time grid), which the cursor follows; a series kept at
  * every `every`-th sample of that grid only (a fixed-step method coarser than it) is read between its points.
+ * @typedef {object} Series
+ * @property {ArrayLike<number>} x
+ * @property {ArrayLike<number>} y
+ * @property {string} color
+ * @property {number[]} [dash]
+ * @property {number} [width]
+ * @property {string} [label]
+ * @property {boolean} [scale] false: the series does not set the plot's range (a diverged method)
+ * @property {boolean} [markers]
+ * @property {boolean} [joined]
+ * @property {number} [every]
+ * @property {boolean} [pinned] a pinned run's curve (main.js keeps them apart)
  */
-/** sample() of values kept at every `every`-th interval of the shared grid, at its interval i, fraction f. */
+/**
+ * A point ringed on the curves.
+ * @typedef {{x: number, y: number, color?: string}} Mark
+ */
+/**
+ * What is read: {x} on a time axis, {x, y} the pointer elsewhere, {k} a sample by the keyboard.
+ * @typedef {{x: number, y?: number, k?: undefined} | {k: number, x?: undefined, y?: undefined}} Readout
+ */
+/**
+ * A sample read, one per series.
+ * @typedef {{series: Series, label: string, color: string, x: number, y: number}} Hit
+ */
+/**
+ * The zoom: the x range shown and the y range, or null for y fitted to what x shows.
+ * @typedef {{x: number[], y: number[] | null}} View
+ */
+
+/**
+ * sample() of values kept at every `every`-th interval of the shared grid, at its interval i, fraction f.
+ * @param {ArrayLike<number>} values
+ * @param {number} i
+ * @param {number} f
+ * @param {number} [every]
+ * @returns {number}
+ */
 export function sampleEvery(values, i, f, every = 1) {
   if (every === 1) return sample(values, i, f);
   const u = (i + f) / every;
@@ -21,7 +59,10 @@ export function sampleEvery(values, i, f, every = 1) {
   return sample(values, j, u - j);
 }
 
-/** Whether the finite values of xs never decrease (a time axis): the read-out then goes by x alone. */
+/**
+ * Whether the finite values of xs never decrease (a time axis): the read-out then goes by x alone.
+ * @param {ArrayLike<number>} xs
+ */
 export function isIncreasing(xs) {
   let last = -Infinity;
   for (let k = 0; k < xs.length; k++) {
@@ -33,7 +74,12 @@ export function isIncreasing(xs) {
   return true;
 }
 
-/** The index of the value of an increasing array nearest to x (binary search); -1 for an empty array. */
+/**
+ * The index of the value of an increasing array nearest to x (binary search); -1 for an empty array.
+ * @param {ArrayLike<number>} xs
+ * @param {number} x
+ * @returns {number}
+ */
 export function nearestIndex(xs, x) {
   const n = xs.length;
   if (!n) return -1;
@@ -52,6 +98,12 @@ export function nearestIndex(xs, x) {
 /**
  * `range` zoomed by `factor` (below 1: in) about `centre`, kept inside `limits` and no narrower than `minSpan`;
  * null when it would cover the limits (the whole plot again).
+ * @param {number[]} range
+ * @param {number} centre
+ * @param {number} factor
+ * @param {number[]} limits
+ * @param {number} [minSpan]
+ * @returns {number[] | null}
  */
 export function zoomAbout(range, centre, factor, limits, minSpan = 0) {
   const span = Math.max(minSpan, (range[1] - range[0]) * factor);
@@ -63,7 +115,13 @@ export function zoomAbout(range, centre, factor, limits, minSpan = 0) {
   return [a, a + span];
 }
 
-/** The padded range of the y values of the series (those that set the scale) whose x lies in [a, b]; null if none. */
+/**
+ * The padded range of the y values of the series (those that set the scale) whose x lies in [a, b]; null if none.
+ * @param {Series[]} series
+ * @param {number[]} range
+ * @param {boolean} [log]
+ * @returns {number[] | null}
+ */
 export function fitRange(series, [a, b], log = false) {
   const used = series.filter((s) => s.scale !== false);
   let lo = Infinity;
@@ -80,7 +138,11 @@ export function fitRange(series, [a, b], log = false) {
   return lo <= hi ? paddedRange(lo, hi, log) : null;
 }
 
-/** An axis label split into its quantity and its unit: "t [s]" → {name: "t", unit: "s"}. */
+/**
+ * An axis label split into its quantity and its unit: "t [s]" → {name: "t", unit: "s"}.
+ * @param {string | null | undefined} label
+ * @returns {{name: string, unit: string}}
+ */
 export function splitLabel(label) {
   const m = /^(.*?)\s*\[([^\]]*)\]\s*$/.exec(label ?? "");
   return m ? { name: m[1], unit: m[2] } : { name: label ?? "", unit: "" };
@@ -89,6 +151,7 @@ export function splitLabel(label) {
 /**
  * The plots in `plots` as one stop of the Tab key: the last one used takes the focus, Page Up and Page Down go to
  * the previous and the next (the arrow keys read the samples of the one in focus).
+ * @param {Plot[]} plots
  */
 export function focusGroup(plots) {
   plots.forEach((plot, k) => {
@@ -99,6 +162,15 @@ export function focusGroup(plots) {
 }
 
 export class Plot extends LayeredCanvas {
+  // The elements beside the canvas, made by `interact` (in the constructor).
+  /** @type {HTMLSpanElement} the keys' description */ hint;
+  /** @type {HTMLDivElement} */ readoutEl;
+  /** @type {HTMLButtonElement} the zoom's reset */ resetButton;
+
+  /**
+   * @param {HTMLCanvasElement} canvas
+   * @param {{xLabel: string, yLabel: string, yLog?: boolean, timeCursor?: boolean, colors: Palette}} options
+   */
   constructor(canvas, { xLabel, yLabel, yLog = false, timeCursor = true, colors }) {
     super(canvas);
     this.xLabel = xLabel;
@@ -106,24 +178,36 @@ export class Plot extends LayeredCanvas {
     this.yLog = yLog;
     this.timeCursor = timeCursor;
     this.colors = colors;
+    /** @type {Series[]} */
     this.series = [];
     this.message = t("js.plot.empty");
     this.xr = [0, 1];
     this.yr = [-1, 1];
     this.full = { x: this.xr, y: this.yr }; // the ranges of all the data; xr and yr are those shown
+    /** @type {View | null} */
     this.view = null; // the zoom: {x: [a, b], y: [c, d] or null (fitted to what x shows)}; null shows all
     this.box = { left: 48, top: 26, right: 14, bottom: 36 };
+    /** @type {Mark[]} */
     this.marks = []; // [{x, y, color}] ringed on the curves (the peaks that were read)
+    /** @type {Readout | null} */
     this.readout = null; // what is read: {x} on a time axis, {x, y} the pointer elsewhere, {k} a sample by the keyboard
+    /** @type {Hit[]} */
     this.hits = []; // the samples read: [{label, color, x, y}]
+    /** @type {{x0: number, y0: number, x1: number, y1: number, id: number} | null} */
     this.dragged = null; // the zoom box being dragged, in canvas pixels
+    /** @type {FrameDrawer | null | undefined} */
     this.lastFrame = null;
     this.pendingRefresh = 0;
+    /** @type {Plot[] | null} */
     this.group = null;
     this.increasing = true;
     this.interact(canvas);
   }
 
+  /**
+   * @param {Series[]} series
+   * @param {string} [message] shown over an empty plot
+   */
   setSeries(series, message = "") {
     this.series = series;
     this.message = message;
@@ -135,7 +219,10 @@ export class Plot extends LayeredCanvas {
     this.refresh();
   }
 
-  /** Ring these points of the curves ([{x, y, color}]), on the static layer; they stay until set again. */
+  /**
+   * Ring these points of the curves ([{x, y, color}]), on the static layer; they stay until set again.
+   * @param {Mark[]} marks
+   */
   setMarks(marks) {
     this.marks = marks;
     this.canvas.dataset.marks = String(marks.length);
@@ -145,10 +232,13 @@ export class Plot extends LayeredCanvas {
 
   // ---------------------------------------------------------------- the read-out and the zoom
 
-  /** The elements beside the canvas (read-out, reset button, the keys' description) and the pointer and keys. */
+  /**
+   * The elements beside the canvas (read-out, reset button, the keys' description) and the pointer and keys.
+   * @param {HTMLCanvasElement} canvas
+   */
   interact(canvas) {
     const doc = canvas.ownerDocument;
-    const box = canvas.parentElement;
+    const box = /** @type {HTMLElement} */ (canvas.parentElement);
     if (!canvas.hasAttribute("tabindex")) canvas.tabIndex = 0;
     const id = canvas.id || `plot-${Math.random().toString(36).slice(2)}`;
     this.hint = doc.createElement("span");
@@ -233,18 +323,30 @@ export class Plot extends LayeredCanvas {
     return { left, top, w: this.width - left - right, h: this.height - top - bottom };
   }
 
+  /**
+   * @param {number} x
+   * @param {number} y
+   */
   inside(x, y) {
     const a = this.area();
     return x >= a.left && x <= a.left + a.w && y >= a.top && y <= a.top + a.h;
   }
 
-  /** The data x at a canvas pixel x. */
+  /**
+   * The data x at a canvas pixel x.
+   * @param {number} px
+   * @returns {number}
+   */
   xAt(px) {
     const { left, w } = this.area();
     return this.xr[0] + ((px - left) / w) * (this.xr[1] - this.xr[0]);
   }
 
-  /** The data y at a canvas pixel y. */
+  /**
+   * The data y at a canvas pixel y.
+   * @param {number} py
+   * @returns {number}
+   */
   yAt(py) {
     const { top, h } = this.area();
     const u = (top + h - py) / h;
@@ -256,6 +358,10 @@ export class Plot extends LayeredCanvas {
     return this.yr[0] + u * (this.yr[1] - this.yr[0]);
   }
 
+  /**
+   * @param {number} x
+   * @param {number} y
+   */
   hover(x, y) {
     if (!this.series.length || !this.inside(x, y)) {
       if (this.readoutBy === "pointer") this.clearReadout();
@@ -267,7 +373,10 @@ export class Plot extends LayeredCanvas {
     this.read();
   }
 
-  /** The zoomed ranges ({x, y}), or null for all of the data. */
+  /**
+   * The zoomed ranges ({x, y}), or null for all of the data.
+   * @param {View | null} view
+   */
   setView(view) {
     if (view) {
       const [lo, hi] = this.full.x;
@@ -284,7 +393,10 @@ export class Plot extends LayeredCanvas {
     this.refresh();
   }
 
-  /** Zoom the horizontal axis by `factor` (below 1: in) about what is read, else the middle. */
+  /**
+   * Zoom the horizontal axis by `factor` (below 1: in) about what is read, else the middle.
+   * @param {number} factor
+   */
   zoomBy(factor) {
     if (!this.series.length) return;
     const centre = this.hits.length && Number.isFinite(this.hits[0].x) ? this.hits[0].x : (this.xr[0] + this.xr[1]) / 2;
@@ -308,6 +420,9 @@ export class Plot extends LayeredCanvas {
     return this.series.reduce((best, s) => ((s.x.length - 1) * (s.every ?? 1) > (best.x.length - 1) * (best.every ?? 1) ? s : best), this.series[0]);
   }
 
+  /**
+   * @param {KeyboardEvent} event
+   */
   key(event) {
     if (event.key === "PageDown" || event.key === "PageUp") {
       if (!this.group) return;
@@ -334,7 +449,11 @@ export class Plot extends LayeredCanvas {
     event.preventDefault();
   }
 
-  /** Move the read-out by the keyboard: a sample (or ten) on the finest series, or to its first or last. */
+  /**
+   * Move the read-out by the keyboard: a sample (or ten) on the finest series, or to its first or last.
+   * @param {string} key
+   * @param {number} count
+   */
   step(key, count) {
     const s = this.finest();
     const every = s.every ?? 1;
@@ -348,7 +467,8 @@ export class Plot extends LayeredCanvas {
       if (key === "Home") k = 0;
       if (key === "End") k = last;
     } else {
-      k = this.increasing ? nearestIndex(s.x, this.readout.x) : this.readout.k;
+      // A read-out the keys made: {x} on a time axis, {k} elsewhere.
+      k = this.increasing ? nearestIndex(s.x, /** @type {number} */ (this.readout.x)) : /** @type {number} */ (this.readout.k);
       const forward = key === "ArrowRight" || key === "ArrowUp";
       if (key === "Home") k = 0;
       else if (key === "End") k = last;
@@ -360,7 +480,7 @@ export class Plot extends LayeredCanvas {
     this.readout = this.increasing ? { x: s.x[k] } : { k };
     this.read();
     // Zoomed: the view follows the read-out.
-    const x = this.hits.find((h) => h.series === s)?.x;
+    const x = /** @type {number} */ (this.hits.find((h) => h.series === s)?.x); // none: undefined, not finite
     if (this.view && Number.isFinite(x) && (x < this.xr[0] || x > this.xr[1])) {
       const span = this.xr[1] - this.xr[0];
       const a = x < this.xr[0] ? x : x - span;
@@ -389,7 +509,7 @@ export class Plot extends LayeredCanvas {
       else {
         // The sample nearest the pointer on screen.
         const tx = this.px(r.x);
-        const ty = this.py(r.y);
+        const ty = this.py(/** @type {number} */ (r.y)); // the pointer's {x, y} off a time axis
         let best = Infinity;
         k = 0;
         for (let j = 0; j < s.y.length; j++) {
@@ -453,7 +573,11 @@ export class Plot extends LayeredCanvas {
     });
   }
 
-  /** The static layer and the cursor (`frame`), then the read-out's rings and the zoom box. */
+  /**
+   * The static layer and the cursor (`frame`), then the read-out's rings and the zoom box.
+   * @override
+   * @param {FrameDrawer | null} [frame]
+   */
   present(frame) {
     this.lastFrame = frame;
     super.present((ctx, width, height) => {
@@ -462,6 +586,9 @@ export class Plot extends LayeredCanvas {
     });
   }
 
+  /**
+   * @param {CanvasRenderingContext2D} ctx
+   */
   overlay(ctx) {
     const { left, top, w, h } = this.area();
     const c = this.colors;
@@ -550,11 +677,19 @@ export class Plot extends LayeredCanvas {
     this.applyView();
   }
 
+  /**
+   * @param {number} x
+   * @returns {number}
+   */
   px(x) {
     const { left, right } = this.box;
     return left + ((x - this.xr[0]) / (this.xr[1] - this.xr[0])) * (this.width - left - right);
   }
 
+  /**
+   * @param {number} y
+   * @returns {number}
+   */
   py(y) {
     const { top, bottom } = this.box;
     const h = this.height - top - bottom;
@@ -573,6 +708,12 @@ export class Plot extends LayeredCanvas {
     return this.yLog ? logTicks(this.yr[0], this.yr[1], count) : niceTicks(this.yr[0], this.yr[1], count);
   }
 
+  /**
+   * @override
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} width
+   * @param {number} height
+   */
   draw(ctx, width, height) {
     const c = this.colors;
     ctx.fillStyle = c.paper;
@@ -710,7 +851,13 @@ export class Plot extends LayeredCanvas {
     }
   }
 
-  /** Draw the cursor for time t at grid interval i, fraction f. */
+  /**
+   * Draw the cursor for time t at grid interval i, fraction f.
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} t
+   * @param {number} i
+   * @param {number} f
+   */
   cursor(ctx, t, i, f) {
     if (!this.series.length) return;
     const { left, top, right, bottom } = this.box;

@@ -11,12 +11,21 @@ import { Plot } from "./plot.js";
 const SETTLE_MS = 250; // wait for typing to pause before asking again
 const CURVES_KEPT = 32; // curves remembered per page (one per fluid and fraction shown)
 
-/** "±5 %" for a relative uncertainty of 0.05; "" for none. */
+/**
+ * "±5 %" for a relative uncertainty of 0.05; "" for none.
+ * @param {number | null | undefined} relative
+ * @returns {string}
+ */
 export function uncertaintyText(relative) {
   return relative ? ` ± ${formatNumber(relative * 100, 2)} %` : "";
 }
 
-/** One line describing a fluid's state as GET /fluids/{id} returns it. */
+/**
+ * One line describing a fluid's state as GET /fluids/{id} returns it.
+ * @param {any} f a fluid's state (GET /fluids/{id})
+ * @param {Record<string, any> | undefined} fields the catalogue's fields
+ * @returns {string}
+ */
 export function stateText(f, fields) {
   const eta = fields?.viscosity_pa_s;
   const rho = fields?.density_kg_m3;
@@ -42,12 +51,17 @@ export class FluidState {
     this.chart.onResize = () => this.chart.present();
     this.curves = new Map(); // "id|fraction" -> curve
     this.timer = 0;
+    /** @type {AbortController | null} */
     this.controller = null;
+    /** @type {((fluid: any) => void) | null} */
     this.onState = null; // (fluid) => void: the state as the API returned it
   }
 
   /** Show the state `read()` gives when asked ([id, temperature, fraction], strings, "" for the table's; null: none),
-   * once the form has settled; `listed(id)` is the fluid's entry in GET /fluids. */
+   * once the form has settled; `listed(id)` is the fluid's entry in GET /fluids.
+   * @param {() => [string, string, string] | null} read
+   * @param {(id: string) => any} listed
+   */
   update(read, listed) {
     clearTimeout(this.timer);
     const asked = read();
@@ -70,6 +84,11 @@ export class FluidState {
     }, SETTLE_MS);
   }
 
+  /**
+   * @param {string} id
+   * @param {string} temperature
+   * @param {string} fraction
+   */
   async fetch(id, temperature, fraction) {
     this.controller?.abort();
     const controller = (this.controller = new AbortController());
@@ -84,6 +103,7 @@ export class FluidState {
       const key = `${id}|${state.mass_fraction ?? ""}`;
       let curve = this.curves.get(key);
       if (!curve) {
+        /** @type {[string, string][]} */
         const own = state.mass_fraction === null ? [] : [["mass_fraction", String(state.mass_fraction)]];
         const drawn = await getJson(`${base}/curve?${toQuery(own)}`, controller.signal);
         if (!drawn.ok) throw new Error(drawn.text);
@@ -97,13 +117,18 @@ export class FluidState {
       if (controller.signal.aborted) return;
       this.root.hidden = false;
       this.root.dataset.state = "refused";
-      this.line.textContent = t("js.properties.not_available", { error: error?.message ?? String(error) });
+      this.line.textContent = t("js.properties.not_available", { error: /** @type {Error | undefined} */ (error)?.message ?? String(error) });
       this.source.textContent = "";
       if (temperature !== "" && fraction !== "") this.fetchRange(base, fraction, controller);
     }
   }
 
-  /** A mixture's temperature range at `fraction` (it moves with the freezing point), for the form's bounds. */
+  /**
+   * A mixture's temperature range at `fraction` (it moves with the freezing point), for the form's bounds.
+   * @param {string} base
+   * @param {string} fraction
+   * @param {AbortController} controller
+   */
   async fetchRange(base, fraction, controller) {
     try {
       const answer = await getJson(`${base}?${toQuery([["mass_fraction", fraction]])}`, controller.signal);

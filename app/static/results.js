@@ -7,20 +7,43 @@ import { formatCount, formatNumber, formatQuantity } from "./format.js";
 import { language, t } from "./i18n.js";
 import { ENERGY_LABELS, ENERGY_TERMS } from "./run.js";
 
-const $ = (id) => document.getElementById(id);
+/** @import { Catalogue } from "./catalogue.js" */
+/** @import { Run, RunMethod } from "./run.js" */
 
-/** The page's status line; kind is info, busy, ok or error. */
+/**
+ * The page's element of this id, typed as the caller takes it (an input where a field is read): the template writes
+ * every id the page asks for.
+ * @template {HTMLElement} [T=HTMLElement]
+ * @param {string} id
+ * @returns {T}
+ */
+const $ = (id) => /** @type {T} */ (document.getElementById(id));
+
+/**
+ * The page's status line; kind is info, busy, ok or error.
+ * @param {string} text
+ * @param {string} [kind]
+ */
 export function setStatus(text, kind = "info") {
   const node = $("status");
   node.textContent = text;
   node.dataset.kind = kind;
 }
 
-/** Colour the swatches the template wrote ([data-swatch] holds the method's name). */
+/**
+ * Colour the swatches the template wrote ([data-swatch] holds the method's name).
+ * @param {ParentNode} root
+ * @param {Catalogue} catalogue
+ */
 export function paintSwatches(root, catalogue) {
-  for (const node of root.querySelectorAll("[data-swatch]")) node.style.setProperty("--swatch", catalogue.methodColour(node.dataset.swatch));
+  for (const node of /** @type {NodeListOf<HTMLElement>} */ (root.querySelectorAll("[data-swatch]"))) node.style.setProperty("--swatch", catalogue.methodColour(node.dataset.swatch));
 }
 
+/**
+ * @param {string} field
+ * @param {number | null | undefined} value
+ * @param {number} [digits]
+ */
 function valueSpan(field, value, digits = 6) {
   const span = el("span", "value", formatNumber(value, digits));
   span.dataset.field = field;
@@ -28,6 +51,10 @@ function valueSpan(field, value, digits = 6) {
   return span;
 }
 
+/**
+ * @param {string} field
+ * @param {number | null | undefined} value
+ */
 function countSpan(field, value) {
   const span = el("span", "value", value === null || value === undefined ? "—" : formatCount(value));
   span.dataset.field = field;
@@ -35,6 +62,11 @@ function countSpan(field, value) {
   return span;
 }
 
+/**
+ * @param {HTMLElement} dl
+ * @param {string} term
+ * @param {...(Node | string)} content
+ */
 function row(dl, term, ...content) {
   const div = el("div");
   div.append(el("dt", "", term));
@@ -45,7 +77,11 @@ function row(dl, term, ...content) {
   return dd;
 }
 
-/** One box per method: its final state, its cost, its errors, and whether (and where) it diverged. */
+/**
+ * One box per method: its final state, its cost, its errors, and whether (and where) it diverged.
+ * @param {Run} run
+ * @param {Catalogue} catalogue
+ */
 export function renderFinals(run, catalogue) {
   const box = $("finals");
   box.replaceChildren();
@@ -84,14 +120,18 @@ export function renderFinals(run, catalogue) {
   }
 }
 
-/** The same final states as a table. */
+/**
+ * The same final states as a table.
+ * @param {Run} run
+ * @param {Run | null} [pinned]
+ */
 export function renderTable(run, pinned = null) {
-  const body = $("final-table").querySelector("tbody");
+  const body = /** @type {HTMLTableSectionElement} */ ($("final-table").querySelector("tbody"));
   body.replaceChildren();
-  document.querySelector(".final-table-time").textContent = pinned
+  /** @type {Element} */ (document.querySelector(".final-table-time")).textContent = pinned
     ? t("js.results.time_pinned", { time: formatNumber(run.duration), pinned: formatNumber(pinned.duration) })
     : `t = ${formatNumber(run.duration)} s`;
-  const rows = [...run.methods.map((m) => [m, run, false]), ...(pinned ? pinned.methods.map((m) => [m, pinned, true]) : [])];
+  const rows = /** @type {[RunMethod, Run, boolean][]} */ ([...run.methods.map((m) => [m, run, false]), ...(pinned ? pinned.methods.map((m) => [m, pinned, true]) : [])]);
   for (const [m, owner, isPinned] of rows) {
     const r = m.result;
     const tr = el("tr", isPinned ? "pinned-row" : "");
@@ -114,7 +154,12 @@ export function renderTable(run, pinned = null) {
   }
 }
 
-/** Which drag law fits the run's Reynolds numbers, as the service judged it. */
+/**
+ * Which drag law fits the run's Reynolds numbers, as the service judged it.
+ * @param {any} s the answer's system
+ * @param {Catalogue} catalogue
+ * @returns {string}
+ */
 function reynoldsNote(s, catalogue) {
   if (s.max_reynolds_number === null) return t("js.system.inviscid");
   if (s.valid_drag_law === undefined) return "";
@@ -123,7 +168,12 @@ function reynoldsNote(s, catalogue) {
   return t("js.system.law_fits_better", { law: catalogue.dragLabel(s.valid_drag_law) });
 }
 
-/** The summary of the system: every figure is one the service computed. */
+/**
+ * The summary of the system: every figure is one the service computed.
+ * @param {any} s the answer's system
+ * @param {any} p the answer's parameters
+ * @param {Catalogue} catalogue
+ */
 export function renderSystem(s, p, catalogue) {
   const dl = $("system");
   dl.replaceChildren();
@@ -169,25 +219,36 @@ export function renderSystem(s, p, catalogue) {
 /** A label inside an English sentence reads in lower case; German keeps its capitals (its nouns have them). */
 const lowerInEnglish = (label) => (language() === "en" ? label.toLowerCase() : label);
 
+/**
+ * @param {string[]} warnings
+ */
 export function renderWarnings(warnings) {
   $("warning-list").replaceChildren(...warnings.map((w) => el("li", "", w)));
   $("warnings").hidden = warnings.length === 0;
 }
 
+/**
+ * @param {string} label
+ * @param {Node} key
+ */
 function legendItem(label, key) {
   const li = el("li");
   li.append(key, el("span", "", label));
   return li;
 }
 
-/** The legends of the animation and the plots, and the error plot's title (which truth it is against). */
+/**
+ * The legends of the animation and the plots, and the error plot's title (which truth it is against).
+ * @param {Run} run
+ * @param {Record<string, string>} energyColours
+ */
 export function renderLegends(run, energyColours) {
   const item = (m) => legendItem(m.name, swatch(m.color, m.truth ? "dashed" : ""));
   for (const ul of document.querySelectorAll('[data-legend="methods"]')) ul.replaceChildren(...run.methods.map(item));
   const others = run.truth ? run.methods.filter((m) => m !== run.truth) : [];
-  document.querySelector('[data-legend="errors"]').replaceChildren(...others.map(item));
-  document
-    .querySelector('[data-legend="energy"]')
+  /** @type {Element} */ (document.querySelector('[data-legend="errors"]')).replaceChildren(...others.map(item));
+  /** @type {Element} */ (document
+    .querySelector('[data-legend="energy"]'))
     .replaceChildren(
       ...Object.keys(ENERGY_TERMS).map((term) =>
         legendItem(ENERGY_LABELS[term], swatch(energyColours[term], { total: "dashed", error: "dotted" }[term] ?? "")),
@@ -196,8 +257,12 @@ export function renderLegends(run, energyColours) {
   $("plot-err-title").textContent = t(`js.results.error_title.${run.truthName === "exact" ? "exact" : "reference"}`);
 }
 
-/** The methods whose energy can be plotted; the previous choice stays when it is still there. */
+/**
+ * The methods whose energy can be plotted; the previous choice stays when it is still there.
+ * @param {Run} run
+ */
 export function fillEnergySelect(run) {
+  /** @type {HTMLSelectElement} */
   const select = $("energy-method");
   const previous = select.value;
   select.replaceChildren(...run.methods.map((m) => el("option", "", m.name)));

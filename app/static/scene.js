@@ -7,7 +7,10 @@ import { sampleEvery } from "./plot.js";
 import { formatNumber, formatTick, localDecimal } from "./format.js";
 import { fluidName, t } from "./i18n.js";
 
+/** @import { Palette } from "./canvas.js" */
+
 // Tints of well-known fluids [r, g, b, alpha]; other fluids get one derived from their properties.
+/** @type {Record<string, [number, number, number, number]>} */
 const TINTS = {
   water: [110, 175, 230, 0.38],
   water_37c: [110, 175, 230, 0.38],
@@ -37,7 +40,11 @@ const TINTS = {
   carbon_dioxide: [205, 215, 230, 0.18],
 };
 
-/** A tint for a fluid: the table's colour for a known id, else one from viscosity (hue) and density (opacity). */
+/**
+ * A tint for a fluid: the table's colour for a known id, else one from viscosity (hue) and density (opacity).
+ * @param {{id: string, viscosity_pa_s?: number, density_kg_m3?: number} | null | undefined} fluid
+ * @returns {[number, number, number, number]} [r, g, b, alpha]
+ */
 export function fluidTint(fluid) {
   const known = fluid && TINTS[fluid.id];
   if (known) return known;
@@ -50,6 +57,12 @@ export function fluidTint(fluid) {
   return [r, g, b, alpha];
 }
 
+/**
+ * @param {number} h
+ * @param {number} s
+ * @param {number} l
+ * @returns {[number, number, number]}
+ */
 function hsl(h, s, l) {
   const k = (n) => (n + h / 30) % 12;
   const a = s * Math.min(l, 1 - l);
@@ -57,6 +70,7 @@ function hsl(h, s, l) {
   return [Math.round(255 * f(0)), Math.round(255 * f(8)), Math.round(255 * f(4))];
 }
 
+/** @type {(rgb: number[], a: number) => string} */
 const rgba = ([r, g, b], a) => `rgba(${r}, ${g}, ${b}, ${a})`;
 
 /** Relative luminance of a tint laid over white, 0 (black) to 1 (white). */
@@ -65,32 +79,97 @@ function luminance([r, g, b, a]) {
   return 0.2126 * over(r) + 0.7152 * over(g) + 0.0722 * over(b);
 }
 
+/**
+ * A method as the scene draws it: its positions (and velocities, for the arrow) on the run's grid.
+ * @typedef {object} SceneMethod
+ * @property {string} name
+ * @property {ArrayLike<number>} x
+ * @property {ArrayLike<number>} [v]
+ * @property {number} [every] the method keeps every `every`-th sample of the shared grid
+ * @property {string} color
+ * @property {boolean} scale whether it sets the drawing's scale (a diverged method does not)
+ */
+/**
+ * The forces on the followed sphere, as the service sent them, and their arrows' scale [px per N].
+ * @typedef {object} SceneForces
+ * @property {ArrayLike<number>} spring
+ * @property {ArrayLike<number>} drag
+ * @property {number} scale
+ * @property {{spring: string, drag: string}} colors
+ */
+/**
+ * What the scene draws: see `setData`.
+ * @typedef {object} SceneRun
+ * @property {ArrayLike<number>} t
+ * @property {number} radius
+ * @property {any} fluid the request's fluid (its id, name and properties)
+ * @property {string} ref the method the solid sphere follows
+ * @property {number} [equilibrium]
+ * @property {boolean} [vertical]
+ * @property {number} [gravity]
+ * @property {{kind: string, size: number} | null} [boundary] a tank or a side wall
+ * @property {SceneMethod[]} methods
+ * @property {number} [arrowScale] the velocity arrow's scale [px per m/s]
+ * @property {SceneForces | null} [forces]
+ */
+/**
+ * Where things are drawn, in CSS pixels of the (u, w) frame: set by `computeLayout` on each repaint of the static layer.
+ * @typedef {object} SceneLayout
+ * @property {boolean} vertical
+ * @property {number} scale pixels per metre
+ * @property {number} originPx where x = 0 is drawn
+ * @property {number} wallPxX
+ * @property {number} endPx
+ * @property {number} length
+ * @property {number} top
+ * @property {number} bottom
+ * @property {number} cy
+ * @property {number} radiusPx
+ * @property {number} tankH
+ * @property {number} xEq
+ * @property {number | null} sideWall
+ */
+
 // Geometry is drawn in a frame (u along the motion, w across it). Horizontal runs map it to the screen
 // as is; vertical runs swap the axes, so the wall becomes a ceiling and x points down. Text is always
 // drawn upright at the mapped point.
 export class Scene extends LayeredCanvas {
+  /**
+   * @param {HTMLCanvasElement} canvas
+   * @param {Palette} colors
+   */
   constructor(canvas, colors) {
     super(canvas);
     this.colors = colors;
+    /** @type {SceneRun | null} */
     this.run = null;
     this.sprite = document.createElement("canvas");
+    /** @type {((ctx: CanvasRenderingContext2D) => void)[]} */
     this.overlays = []; // (ctx) => void: tools drawn over each frame (the ruler)
     this.showArrows = false;
     this.showForces = false;
     this.note = "";
+    /** @type {SceneLayout | null} */
     this.layout = null;
     this.spherePx = NaN;
   }
 
-  /** run: {t, radius, fluid, ref, equilibrium, vertical, gravity, methods: [{name, x, color, scale}]} */
+  /**
+   * run: {t, radius, fluid, ref, equilibrium, vertical, gravity, methods: [{name, x, color, scale}]}
+   * @param {SceneRun} run
+   */
   setData(run) {
     this.run = run;
     this.heldX = NaN;
     this.invalidate();
   }
 
+  /**
+   * @param {number} width
+   * @param {number} height
+   */
   computeLayout(width, height) {
-    const run = this.run;
+    const run = /** @type {SceneRun} */ (this.run);
     const r = run.radius;
     const vertical = Boolean(run.vertical);
     const xEq = run.equilibrium ?? 0;
@@ -129,6 +208,7 @@ export class Scene extends LayeredCanvas {
     if (2 * r * scale > 0.7 * tankH) scale = (0.7 * tankH) / (2 * r);
     // A tank or a side wall from the request: drawn to the same scale, the view shrunk if it must be.
     const boundary = run.boundary;
+    /** @type {number | null} */
     let sideWall = null;
     if (boundary?.kind === "cylinder" && boundary.size > 0) {
       if (2 * boundary.size * scale > tankH) scale = tankH / (2 * boundary.size);
@@ -156,12 +236,15 @@ export class Scene extends LayeredCanvas {
     this.drawSprite(radiusPx);
   }
 
+  /**
+   * @param {number} radiusPx
+   */
   drawSprite(radiusPx) {
     const dpr = this.dpr;
     const size = Math.ceil((radiusPx + 2) * 2 * dpr);
     this.sprite.width = size;
     this.sprite.height = size;
-    const g = this.sprite.getContext("2d");
+    const g = /** @type {CanvasRenderingContext2D} */ (this.sprite.getContext("2d"));
     g.setTransform(dpr, 0, 0, dpr, 0, 0);
     const c = size / dpr / 2;
     const grad = g.createRadialGradient(c - radiusPx * 0.35, c - radiusPx * 0.4, radiusPx * 0.1, c, c, radiusPx);
@@ -177,17 +260,27 @@ export class Scene extends LayeredCanvas {
     g.stroke();
   }
 
+  /** @param {number} x */
   xpx(x) {
-    return this.layout.originPx + x * this.layout.scale;
+    return /** @type {SceneLayout} */ (this.layout).originPx + x * /** @type {SceneLayout} */ (this.layout).scale;
   }
 
-  /** The position x [m] along the motion at canvas point (px, py) [CSS px]. */
+  /**
+   * The position x [m] along the motion at canvas point (px, py) [CSS px].
+   * @param {number} px
+   * @param {number} py
+   * @returns {number}
+   */
   positionAt(px, py) {
-    const L = this.layout;
+    const L = /** @type {SceneLayout} */ (this.layout);
     return ((L.vertical ? py : px) - L.originPx) / L.scale;
   }
 
-  /** Whether canvas point (px, py) is on the reference sphere (with room for a finger: a 44 px target at least). */
+  /**
+   * Whether canvas point (px, py) is on the reference sphere (with room for a finger: a 44 px target at least).
+   * @param {number} px
+   * @param {number} py
+   */
   hitsSphere(px, py) {
     const L = this.layout;
     if (!L || !Number.isFinite(this.spherePx)) return false;
@@ -197,30 +290,44 @@ export class Scene extends LayeredCanvas {
 
   /** The drawn tank's length [m]. */
   spanM() {
-    const L = this.layout;
+    const L = /** @type {SceneLayout} */ (this.layout);
     return (L.endPx - L.wallPxX) / L.scale;
   }
 
   /** The positions [m] the sphere can be held at inside the drawn tank (a radius clear of the wall and the far end). */
   heldRange() {
-    const L = this.layout;
+    const L = /** @type {SceneLayout} */ (this.layout);
     const r = L.radiusPx;
     return [this.positionAt(L.wallPxX + r + 4, L.wallPxX + r + 4), this.positionAt(L.endPx - r, L.endPx - r)];
   }
 
-  /** Draw the reference sphere held at x [m] (being dragged) instead of where the run has it; NaN lets go. */
+  /**
+   * Draw the reference sphere held at x [m] (being dragged) instead of where the run has it; NaN lets go.
+   * @param {number} x
+   */
   hold(x) {
     this.heldX = x;
   }
 
-  /** Switch ctx into the (u, w) frame. */
+  /**
+   * Switch ctx into the (u, w) frame.
+   * @param {CanvasRenderingContext2D} ctx
+   */
   frameTransform(ctx) {
-    if (this.layout.vertical) ctx.transform(0, 1, 1, 0, 0, 0);
+    if (/** @type {SceneLayout} */ (this.layout).vertical) ctx.transform(0, 1, 1, 0, 0, 0);
   }
 
   /** Upright text at frame point (u, w). */
+  /**
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {string} value
+   * @param {number} u
+   * @param {number} w
+   * @param {CanvasTextAlign} align
+   * @param {CanvasTextBaseline} baseline
+   */
   text(ctx, value, u, w, align, baseline) {
-    const [x, y] = this.layout.vertical ? [w, u] : [u, w];
+    const [x, y] = /** @type {SceneLayout} */ (this.layout).vertical ? [w, u] : [u, w];
     ctx.save();
     ctx.setTransform(this.dpr, 0, 0, this.dpr, 0, 0);
     ctx.textAlign = align;
@@ -229,6 +336,12 @@ export class Scene extends LayeredCanvas {
     ctx.restore();
   }
 
+  /**
+   * @override
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} width
+   * @param {number} height
+   */
   draw(ctx, width, height) {
     const c = this.colors;
     ctx.fillStyle = c.paper;
@@ -242,7 +355,7 @@ export class Scene extends LayeredCanvas {
       return;
     }
     this.computeLayout(width, height);
-    const L = this.layout;
+    const L = /** @type {SceneLayout} */ (this.layout);
     const tint = fluidTint(this.run.fluid);
     this.dark = luminance(tint) < 0.45;
     ctx.save();
@@ -330,6 +443,7 @@ export class Scene extends LayeredCanvas {
     // Upright labels.
     ctx.font = `11px ${c.font}`;
     ctx.fillStyle = c.muted;
+    /** @type {[CanvasTextAlign, CanvasTextBaseline]} */
     const across = L.vertical ? ["left", "middle"] : ["center", "top"];
     for (const v of ticks) {
       const x = Math.round(this.xpx(v)) + 0.5;
@@ -361,11 +475,17 @@ export class Scene extends LayeredCanvas {
       ctx.fill();
       ctx.textAlign = "right";
       ctx.textBaseline = "middle";
-      ctx.fillText(`g = ${formatTick(this.run.gravity, 0.01)} m/s²`, gx - 8, 34);
+      ctx.fillText(`g = ${formatTick(/** @type {number} */ (this.run.gravity), 0.01)} m/s²`, gx - 8, 34);
     }
   }
 
-  /** Draw the moving parts at time grid interval i, fraction f; returns the reference sphere's x [m]. */
+  /**
+   * Draw the moving parts at time grid interval i, fraction f; returns the reference sphere's x [m].
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} i
+   * @param {number} f
+   * @returns {number}
+   */
   frame(ctx, i, f) {
     if (!this.run || !this.layout) return NaN;
     const L = this.layout;
@@ -373,6 +493,7 @@ export class Scene extends LayeredCanvas {
     const minPx = L.wallPxX + 4;
     const maxPx = L.length - 10;
     let refX = NaN;
+    /** @type {SceneMethod | null} */
     let ref = null; // the method the solid sphere follows
     ctx.save();
     this.frameTransform(ctx);
@@ -380,7 +501,7 @@ export class Scene extends LayeredCanvas {
     const held = Number.isFinite(this.heldX);
     for (const m of run.methods) {
       if (held && m.name !== run.ref) continue; // while the sphere is held, the methods have nothing to show
-      const x = held ? this.heldX : sampleEvery(m.x, i, f, m.every);
+      const x = held ? /** @type {number} */ (this.heldX) : sampleEvery(m.x, i, f, m.every);
       if (m.name === run.ref) [refX, ref] = [x, m];
       if (!Number.isFinite(x)) continue;
       const px = Math.max(minPx, Math.min(maxPx, this.xpx(x)));
@@ -420,23 +541,42 @@ export class Scene extends LayeredCanvas {
     return refX;
   }
 
-  /** The service's forces on the sphere as arrows above (the spring's) and below (the drag's) its centre. */
+  /**
+   * The service's forces on the sphere as arrows above (the spring's) and below (the drag's) its centre.
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} px
+   * @param {number} i
+   * @param {number} f
+   * @param {number} every
+   */
   forceArrows(ctx, px, i, f, every) {
-    const { spring, drag, scale, colors } = this.run.forces;
-    const r = this.layout.radiusPx;
+    const { spring, drag, scale, colors } = /** @type {SceneForces} */ (/** @type {SceneRun} */ (this.run).forces);
+    const r = /** @type {SceneLayout} */ (this.layout).radiusPx;
     const lengths = [sampleEvery(spring, i, f, every) * scale, sampleEvery(drag, i, f, every) * scale];
-    this.arrow(ctx, px, this.layout.cy - Math.min(r, 14) - 4, lengths[0], colors.spring);
-    this.arrow(ctx, px, this.layout.cy + Math.min(r, 14) + 4, lengths[1], colors.drag);
+    this.arrow(ctx, px, /** @type {SceneLayout} */ (this.layout).cy - Math.min(r, 14) - 4, lengths[0], colors.spring);
+    this.arrow(ctx, px, /** @type {SceneLayout} */ (this.layout).cy + Math.min(r, 14) + 4, lengths[1], colors.drag);
     this.canvas.dataset.forcePx = lengths.map((v) => (Number.isFinite(v) ? v.toFixed(2) : "")).join(",");
   }
 
-  /** The velocity arrow from the sphere's centre, `length` px along the motion (its sign the velocity's). */
+  /**
+   * The velocity arrow from the sphere's centre, `length` px along the motion (its sign the velocity's).
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} px
+   * @param {number} length
+   */
   velocityArrow(ctx, px, length) {
-    this.arrow(ctx, px, this.layout.cy, length, this.colors.cursor);
+    this.arrow(ctx, px, /** @type {SceneLayout} */ (this.layout).cy, length, this.colors.cursor);
     this.canvas.dataset.arrowPx = length.toFixed(2);
   }
 
-  /** An arrow from (px, y) `length` px along the motion. */
+  /**
+   * An arrow from (px, y) `length` px along the motion.
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} px
+   * @param {number} y
+   * @param {number} length
+   * @param {string} colour
+   */
   arrow(ctx, px, y, length, colour) {
     if (!(Math.abs(length) >= 2)) return;
     const tip = px + length;
@@ -456,9 +596,14 @@ export class Scene extends LayeredCanvas {
     ctx.fill();
   }
 
+  /**
+   * @param {CanvasRenderingContext2D} ctx
+   * @param {number} from
+   * @param {number} to
+   */
   spring(ctx, from, to) {
     // A coil seen from the side: the back strand of each turn light, the front strand dark.
-    const L = this.layout;
+    const L = /** @type {SceneLayout} */ (this.layout);
     const length = to - from;
     const lead = Math.min(12, Math.max(2, length * 0.06));
     const coil = Math.max(0, length - 2 * lead);

@@ -9,28 +9,57 @@ import { el, paint, swatch } from "./dom.js";
 import { formatCount, formatNumber, formatPower, localDecimal } from "./format.js";
 import { fluidName, language, t } from "./i18n.js";
 
+/** @import { Palette } from "./canvas.js" */
+/** @import { Catalogue } from "./catalogue.js" */
+/** @import { ChartPalette } from "./charts.js" */
+/** @import { ParamsForm } from "./form.js" */
+
 // Fields a study sets itself rather than reading them from the form.
 const STUDY_OWN_FIELDS = ["methods", "time_steps_s", "tolerances", "fluids"];
 // Of those, the ones the form has no control for: a proposal's value is kept by the study until the form changes.
 const STUDY_ONLY_FIELDS = STUDY_OWN_FIELDS.filter((name) => name !== "methods");
 
-const $ = (id) => document.getElementById(id);
+/**
+ * The page's element of this id, typed as the caller takes it (an input where a field is read): the template writes
+ * every id the page asks for.
+ * @template {HTMLElement} [T=HTMLElement]
+ * @param {string} id
+ * @returns {T}
+ */
+const $ = (id) => /** @type {T} */ (document.getElementById(id));
 /** "Glycerin" of "Glycerin (glycerol, anhydrous)": the table and the bars are narrow; the form lists the full names. */
 const shortName = (name) => name.split(" (")[0];
 
+/**
+ * @param {HTMLElement} node
+ * @param {string} text
+ * @param {string} [kind]
+ */
 function setStatus(node, text, kind = "info") {
   node.textContent = text;
   node.dataset.kind = kind;
 }
 
-/** "m = 0.5 kg": a field's value by the catalogue's symbol and unit (no unit for a pure number). */
+/**
+ * "m = 0.5 kg": a field's value by the catalogue's symbol and unit (no unit for a pure number).
+ * @param {Catalogue} catalogue
+ * @param {string} name
+ * @param {number | null | undefined} value
+ * @param {number} [digits]
+ */
 function fieldText(catalogue, name, value, digits = 6) {
   const spec = catalogue.field(name);
   const unit = spec?.unit && spec.unit !== "1" && spec.unit !== "count" ? ` ${spec.unit}` : "";
   return `${spec?.symbol || name} = ${formatNumber(value, digits)}${unit}`;
 }
 
-/** "Glycerin, Stokes drag, m = 0.5 kg, r = 0.05 m, k = 10 N/m, T = 10 s" from a study's parameters. */
+/**
+ * "Glycerin, Stokes drag, m = 0.5 kg, r = 0.05 m, k = 10 N/m, T = 10 s" from a study's parameters.
+ * @param {any} p a study's parameters, as the service echoes them
+ * @param {string} fluidName
+ * @param {Catalogue} catalogue
+ * @returns {string}
+ */
 export function describeSetup(p, fluidName, catalogue) {
   const parts = [];
   const say = (name, digits) => parts.push(fieldText(catalogue, name, p[name], digits));
@@ -52,6 +81,8 @@ export function describeSetup(p, fluidName, catalogue) {
 /**
  * The changes a 422 proposes, each of which the service says fits its budget:
  * [{fields: {name: value}, advice: "leave radau out of methods"}] (none for other refusals).
+ * @param {any} body a 422's body
+ * @returns {{fields: Record<string, any>, advice: string}[]}
  */
 export function proposalsOf(body) {
   const detail = Array.isArray(body?.detail) ? body.detail : [];
@@ -61,6 +92,9 @@ export function proposalsOf(body) {
 /**
  * A proposal's fields split into those the form shows ({form}) and those only the study sends ({own}). A proposed
  * `methods` lists the integrators to study; the truths ticked in the form (`truths`) stay ticked.
+ * @param {Record<string, any>} fields
+ * @param {string[]} [truths]
+ * @returns {{form: Record<string, any>, own: Record<string, any>}}
  */
 export function splitProposal(fields, truths = []) {
   const form = {};
@@ -73,6 +107,12 @@ export function splitProposal(fields, truths = []) {
   return { form, own };
 }
 
+/**
+ * @param {"th" | "td"} tag
+ * @param {string} className
+ * @param {string | undefined} text
+ * @param {unknown} value
+ */
 function cell(tag, className, text, value) {
   const node = el(tag, className, text);
   if (value !== undefined) node.dataset.value = value === null ? "" : String(value);
@@ -80,12 +120,43 @@ function cell(tag, className, text, value) {
 }
 
 /**
+ * @typedef {object} StudyParts
+ * @property {HTMLElement} section
+ * @property {HTMLElement} button
+ * @property {HTMLElement} status
+ * @property {HTMLElement} body
+ * @property {string} url
+ * @property {() => {errors: [string, string][], body: Record<string, any>}} read
+ * @property {(data: any) => string} render
+ * @property {string} what
+ * @property {(field: string, message: string) => [string, string] | null} [explain]
+ * @property {HTMLElement | null} [proposals]
+ * @property {() => string[]} [truths]
+ */
+/**
  * One study: its button, status line, busy state and request, and the refusals shown next to the form's fields.
  * `read()` returns {errors, body}; `render(data)` shows an answer. A refusal that proposes changes shows each as a
  * button in `proposals` (when given) that applies it and runs the study again; `truths()` names the ticked methods a
  * proposed list of methods leaves ticked.
  */
 export class Study {
+  /** @type {ParamsForm} */ page;
+  /** @type {HTMLElement} */ section;
+  /** @type {HTMLElement} */ button;
+  /** @type {HTMLElement} */ status;
+  /** @type {HTMLElement} */ body;
+  /** @type {string} */ url;
+  /** @type {StudyParts["read"]} */ read;
+  /** @type {StudyParts["render"]} */ render;
+  /** @type {string} */ what;
+  /** @type {StudyParts["explain"]} */ explain;
+  /** @type {HTMLElement | null} */ proposals;
+  /** @type {() => string[]} */ truths;
+
+  /**
+   * @param {ParamsForm} page
+   * @param {StudyParts} parts
+   */
   constructor(page, { section, button, status, body, url, read, render, what, explain, proposals = null, truths = () => [] }) {
     Object.assign(this, { page, section, button, status, body, url, read, render, what, explain, proposals, truths });
     this.controller = null;
@@ -165,8 +236,8 @@ export class Study {
       this.section.dataset.state = "ready";
       setStatus(this.status, t("js.studies.done", { summary, ms: Math.round(performance.now() - started) }), "ok");
     } catch (error) {
-      if (error.name === "AbortError") return;
-      setStatus(this.status, t(this.runs ? "js.studies.failed_kept" : "js.studies.failed_none", { error: error.message }), "error");
+      if (/** @type {Error} */ (error).name === "AbortError") return;
+      setStatus(this.status, t(this.runs ? "js.studies.failed_kept" : "js.studies.failed_none", { error: /** @type {Error} */ (error).message }), "error");
       this.section.dataset.state = this.runs ? "ready" : "error";
     } finally {
       this.section.setAttribute("aria-busy", "false");
@@ -176,6 +247,11 @@ export class Study {
 
 // ---------------------------------------------------------------- the work-precision study
 
+/**
+ * @param {ParamsForm} page
+ * @param {ChartPalette} colors
+ * @param {Catalogue} catalogue
+ */
 function accuracyStudy(page, colors, catalogue) {
   const studies = catalogue.studies;
   const plot = new WorkPrecisionPlot($("plot-wp"), {
@@ -226,7 +302,7 @@ function accuracyStudy(page, colors, catalogue) {
       head.append(th);
     }
     table.append(el("thead"));
-    table.tHead.append(head);
+    /** @type {HTMLTableSectionElement} */ (table.tHead).append(head);
     const tbody = el("tbody");
     for (const r of result.rungs) {
       const tr = el("tr");
@@ -280,11 +356,11 @@ function accuracyStudy(page, colors, catalogue) {
     plot.measure();
     plot.present();
 
-    document
-      .querySelector('[data-legend="work-precision"]')
+    /** @type {Element} */ (document
+      .querySelector('[data-legend="work-precision"]'))
       .replaceChildren(...names.map((n) => legendItem(n, data.results[n].rungs.every((r) => r.diverged))));
 
-    const tbody = $("order-table").tBodies[0];
+    const tbody = /** @type {HTMLTableElement} */ ($("order-table")).tBodies[0];
     tbody.replaceChildren(
       ...names.map((name) => {
         const r = data.results[name];
@@ -349,7 +425,13 @@ const columns = (catalogue) => [
   { key: "final_position_m", text: (f) => formatNumber(f.final_position_m, 3) },
 ];
 
-/** Compare two values of a column, nulls last whichever the direction. */
+/**
+ * Compare two values of a column, nulls last whichever the direction.
+ * @param {any} a
+ * @param {any} b
+ * @param {number} dir 1 or -1
+ * @returns {number}
+ */
 function compare(a, b, dir) {
   if (a === null || a === undefined || (typeof a === "number" && Number.isNaN(a))) return b === null || b === undefined ? 0 : 1;
   if (b === null || b === undefined || (typeof b === "number" && Number.isNaN(b))) return -1;
@@ -357,11 +439,16 @@ function compare(a, b, dir) {
   return dir * order;
 }
 
+/**
+ * @param {ParamsForm} page
+ * @param {ChartPalette} colors
+ * @param {Catalogue} catalogue
+ */
 function comparisonStudy(page, colors, catalogue) {
   const COLUMNS = columns(catalogue);
-  const table = $("fluid-table");
+  const table = /** @type {HTMLTableElement} */ ($("fluid-table"));
   const tbody = table.tBodies[0];
-  const headers = [...table.tHead.querySelectorAll("th[data-key]")];
+  const headers = [.../** @type {NodeListOf<HTMLTableCellElement>} */ (/** @type {HTMLTableSectionElement} */ (table.tHead).querySelectorAll("th[data-key]"))];
   const regimeColor = (regime) => catalogue.regimeColour(regime);
   const critical = catalogue.regimeLabel("critically_damped");
   const chart = new LogBarChart($("plot-zeta"), {
@@ -371,8 +458,11 @@ function comparisonStudy(page, colors, catalogue) {
     colors,
   });
   chart.onResize = () => chart.present();
+  /** @type {any[]} */
   let rows = []; // the API's order
+  /** @type {{key: string, dir: number} | null} */
   let sort = null; // {key, dir}
+  /** @type {string | null} */
   let chosen = null;
 
   function read() {
@@ -381,15 +471,16 @@ function comparisonStudy(page, colors, catalogue) {
 
   function ordered() {
     if (!sort) return rows;
-    const column = COLUMNS.find((c) => c.key === sort.key);
+    // `sort` is set (and every sort key is a column's) in what follows, though TypeScript cannot see it in the callbacks.
+    const column = /** @type {ReturnType<typeof columns>[number]} */ (COLUMNS.find((c) => c.key === /** @type {{key: string}} */ (sort).key));
     const value = column.rank ?? ((f) => (column.key === "valid_drag_law" ? column.text(f) : f[column.key]));
-    return [...rows].sort((a, b) => compare(value(a), value(b), sort.dir) || rows.indexOf(a) - rows.indexOf(b));
+    return [...rows].sort((a, b) => compare(value(a), value(b), /** @type {{dir: number}} */ (sort).dir) || rows.indexOf(a) - rows.indexOf(b));
   }
 
   function showOrder() {
     const list = ordered();
     const byId = new Map([...tbody.rows].map((tr) => [tr.dataset.fluid, tr]));
-    tbody.append(...list.map((f) => byId.get(f.id)));
+    tbody.append(...list.map((f) => /** @type {HTMLTableRowElement} */ (byId.get(f.id))));
     for (const th of headers) {
       if (sort && th.dataset.key === sort.key) th.setAttribute("aria-sort", sort.dir > 0 ? "ascending" : "descending");
       else th.removeAttribute("aria-sort");
@@ -417,7 +508,7 @@ function comparisonStudy(page, colors, catalogue) {
     if (!f) return;
     page.selectFluid(id);
     setStatus($("comparison-status"), t("js.studies.fluid_taken", { fluid: fluidName(f) }), "ok");
-    $("params").requestSubmit();
+    /** @type {HTMLFormElement} */ ($("params")).requestSubmit();
     const smooth = !matchMedia("(prefers-reduced-motion: reduce)").matches;
     $("scene-title").scrollIntoView({ behavior: smooth ? "smooth" : "auto", block: "start" });
   }
@@ -454,7 +545,7 @@ function comparisonStudy(page, colors, catalogue) {
       }),
     );
     const present = catalogue.regimes.map((r) => r.name).filter((r) => rows.some((f) => f.regime === r));
-    document.querySelector('[data-legend="regimes"]').replaceChildren(
+    /** @type {Element} */ (document.querySelector('[data-legend="regimes"]')).replaceChildren(
       ...present.map((r) => {
         const li = el("li");
         li.append(swatch(regimeColor(r), "regime-swatch"), el("span", "", catalogue.regimeLabel(r)));
@@ -474,14 +565,14 @@ function comparisonStudy(page, colors, catalogue) {
   }
 
   for (const th of headers) {
-    th.querySelector("button").addEventListener("click", () => {
-      const key = th.dataset.key;
+    /** @type {HTMLButtonElement} */ (th.querySelector("button")).addEventListener("click", () => {
+      const key = /** @type {string} */ (th.dataset.key);
       sort = { key, dir: sort && sort.key === key ? -sort.dir : 1 };
       showOrder();
     });
   }
   tbody.addEventListener("click", (event) => {
-    const tr = event.target.closest("tr[data-fluid]");
+    const tr = /** @type {HTMLTableRowElement | null} */ (/** @type {Element} */ (event.target).closest("tr[data-fluid]"));
     if (tr) use(tr.dataset.fluid);
   });
   chart.canvas.addEventListener("click", (event) => {
@@ -509,6 +600,9 @@ function comparisonStudy(page, colors, catalogue) {
  * Wire both studies. `page` gives: readFields(names) -> {errors, body}, showErrors([[field, message]]),
  * clearFieldError(field), apiErrors(body) -> [[field | "form", message]], checkedMethods() -> [{name, kind}],
  * selectFluid(id), currentFluid(), onFluidShown(callback). `catalogue` is the indexed catalogue.
+ * @param {ParamsForm} page
+ * @param {Palette} theme
+ * @param {Catalogue} catalogue
  */
 export function initStudies(page, theme, catalogue) {
   const colors = {

@@ -6,6 +6,9 @@ import { pointerAt } from "./canvas.js";
 import { formatNumber } from "./format.js";
 import { t } from "./i18n.js";
 
+/** @import { Player } from "./player.js" */
+/** @import { Scene, SceneLayout } from "./scene.js" */
+
 /** The ruler's length: the largest 1, 2 or 5 x 10^k m that fits this share of the drawn tank. */
 const RULER_SHARE = 0.45;
 /** Longest velocity arrow [CSS px], for the largest speed of the run. */
@@ -16,7 +19,11 @@ const RULER_GRAB_PX = 22;
 const RULER_FACE = "rgba(255, 246, 214, 0.94)";
 const RULER_INK = "#1d2433";
 
-/** The largest "nice" length (1, 2 or 5 x 10^k) not longer than `most`. */
+/**
+ * The largest "nice" length (1, 2 or 5 x 10^k) not longer than `most`.
+ * @param {number} most
+ * @returns {number}
+ */
 export function niceLength(most) {
   if (!(most > 0)) return 0;
   const decade = 10 ** Math.floor(Math.log10(most));
@@ -24,12 +31,20 @@ export function niceLength(most) {
   return decade;
 }
 
-/** Ticks of a ruler of `length` [m]: {at (m from its zero), major} every tenth, majors at 0, the half and the end. */
+/**
+ * Ticks of a ruler of `length` [m]: {at (m from its zero), major} every tenth, majors at 0, the half and the end.
+ * @param {number} length
+ * @returns {{at: number, major: boolean}[]}
+ */
 export function rulerTicks(length) {
   return Array.from({ length: 11 }, (_, k) => ({ at: (length * k) / 10, major: k % 5 === 0 }));
 }
 
-/** A length as the ruler labels it: in mm, cm or m, whichever reads best. */
+/**
+ * A length as the ruler labels it: in mm, cm or m, whichever reads best.
+ * @param {number} m
+ * @returns {string}
+ */
 export function lengthLabel(m) {
   if (m < 0.01) return `${formatNumber(m * 1000, 3)} mm`;
   if (m < 1) return `${formatNumber(m * 100, 3)} cm`;
@@ -38,6 +53,10 @@ export function lengthLabel(m) {
 
 /** The stopwatch's reading: the time since it was started, its laps, on the simulation's clock [s]. */
 export class Stopwatch {
+  /** @type {number | null} the clock's time at the start (moved on by the time it stood stopped) */ start;
+  /** @type {number | null} the clock's time it was stopped at */ stopped;
+  /** @type {number[]} the elapsed times of the laps */ laps;
+
   constructor() {
     this.reset();
   }
@@ -48,7 +67,10 @@ export class Stopwatch {
     this.laps = [];
   }
 
-  /** Start at t, or stop at t when running. */
+  /**
+   * Start at t, or stop at t when running.
+   * @param {number} t
+   */
   toggle(t) {
     if (this.start === null || this.stopped !== null) {
       this.start = this.stopped === null || this.start === null ? t : t - (this.stopped - this.start);
@@ -56,23 +78,51 @@ export class Stopwatch {
     } else this.stopped = t;
   }
 
+  /**
+   * @param {number} t
+   */
   lap(t) {
-    if (this.running) this.laps.push(t - this.start);
+    if (this.running) this.laps.push(t - /** @type {number} */ (this.start));
   }
 
   get running() {
     return this.start !== null && this.stopped === null;
   }
 
-  /** Elapsed simulated time at clock t [s] (frozen while stopped); 0 before the first start. */
+  /**
+   * Elapsed simulated time at clock t [s] (frozen while stopped); 0 before the first start.
+   * @param {number} t
+   * @returns {number}
+   */
   elapsed(t) {
     if (this.start === null) return 0;
     return Math.max(0, (this.stopped ?? t) - this.start);
   }
 }
 
+/**
+ * @typedef {object} ToolControls
+ * @property {HTMLElement} ruler
+ * @property {HTMLElement} arrows
+ * @property {HTMLElement} forces
+ * @property {HTMLElement} watch
+ * @property {HTMLButtonElement} lap
+ * @property {HTMLElement} watchReset
+ * @property {HTMLElement} reading
+ * @property {HTMLElement} laps
+ */
+
 export class BenchTools {
-  /** scene: the Scene; player: the Player; controls: {ruler, arrows, watch, lap, watchReset, reading, laps}. */
+  /** @type {Scene} */ scene;
+  /** @type {Player} */ player;
+  /** @type {ToolControls} */ controls;
+
+  /**
+   * scene: the Scene; player: the Player; controls: {ruler, arrows, watch, lap, watchReset, reading, laps}.
+   * @param {Scene} scene
+   * @param {Player} player
+   * @param {ToolControls} controls
+   */
   constructor(scene, player, controls) {
     Object.assign(this, { scene, player, controls });
     this.watch = new Stopwatch();
@@ -83,10 +133,10 @@ export class BenchTools {
   listen() {
     const c = this.controls;
     c.ruler.addEventListener("click", () => this.toggleRuler());
-    for (const [button, flag] of [
+    for (const [button, flag] of /** @type {[HTMLElement, "showArrows" | "showForces"][]} */ ([
       [c.arrows, "showArrows"],
       [c.forces, "showForces"],
-    ]) {
+    ])) {
       button.addEventListener("click", () => {
         const on = button.getAttribute("aria-pressed") !== "true";
         button.setAttribute("aria-pressed", String(on));
@@ -118,7 +168,10 @@ export class BenchTools {
 
   // ------------------------------------------------ the stopwatch
 
-  /** The running reading only: this runs on every frame while the watch runs, so it writes only what changed. */
+  /**
+   * The running reading only: this runs on every frame while the watch runs, so it writes only what changed.
+   * @param {number} time
+   */
   showReading(time) {
     const c = this.controls;
     const elapsed = this.watch.elapsed(time);
@@ -127,7 +180,10 @@ export class BenchTools {
     c.reading.dataset.elapsed = String(elapsed);
   }
 
-  /** The whole stopwatch: reading, buttons and laps (after a click). */
+  /**
+   * The whole stopwatch: reading, buttons and laps (after a click).
+   * @param {number} [time]
+   */
   showWatch(time = this.player.t) {
     const c = this.controls;
     const w = this.watch;
@@ -173,9 +229,12 @@ export class BenchTools {
   /** The ruler's zero and its far end along the motion [CSS px]. */
   rulerEnds() {
     const r = this.ruler;
-    return [r.u, r.u + r.length * this.scene.layout.scale];
+    return [r.u, r.u + r.length * /** @type {SceneLayout} */ (this.scene.layout).scale];
   }
 
+  /**
+   * @param {PointerEvent} event
+   */
   takeRuler(event) {
     const r = this.ruler;
     if (!r.shown || !this.scene.layout) return;
@@ -187,15 +246,21 @@ export class BenchTools {
     this.grab = [u - r.u, w - r.w];
   }
 
+  /**
+   * @param {PointerEvent} event
+   */
   moveRuler(event) {
     if (!this.grab) return;
     const [px, py] = pointerAt(event);
-    const [u, w] = this.scene.layout.vertical ? [py, px] : [px, py];
+    const [u, w] = /** @type {SceneLayout} */ (this.scene.layout).vertical ? [py, px] : [px, py];
     this.ruler.u = u - this.grab[0];
     this.ruler.w = w - this.grab[1];
     this.placed();
   }
 
+  /**
+   * @param {CanvasRenderingContext2D} ctx
+   */
   drawRuler(ctx) {
     const r = this.ruler;
     const L = this.scene.layout;
@@ -226,7 +291,11 @@ export class BenchTools {
 }
 
 
-/** An arrow's scale [px per unit]: the largest of the values drawn ARROW_MAX_PX long (0 when there is none). */
+/**
+ * An arrow's scale [px per unit]: the largest of the values drawn ARROW_MAX_PX long (0 when there is none).
+ * @param {...ArrayLike<number>} series
+ * @returns {number}
+ */
 export function arrowScale(...series) {
   let most = 0;
   for (const v of series) for (let k = 0; k < v.length; k++) if (Number.isFinite(v[k]) && Math.abs(v[k]) > most) most = Math.abs(v[k]);

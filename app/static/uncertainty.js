@@ -9,9 +9,26 @@ import { MAP_BASE_FIELDS } from "./map.js";
 import { Plot } from "./plot.js";
 import { Study } from "./studies.js";
 
-const $ = (id) => document.getElementById(id);
+/** @import { Palette } from "./canvas.js" */
+/** @import { ParamsForm } from "./form.js" */
 
-/** An input's body from its controls: the two numbers mean what the distribution says ("" for the form's value). */
+/**
+ * The page's element of this id, typed as the caller takes it (an input where a field is read): the template writes
+ * every id the page asks for.
+ * @template {HTMLElement} [T=HTMLElement]
+ * @param {string} id
+ * @returns {T}
+ */
+const $ = (id) => /** @type {T} */ (document.getElementById(id));
+
+/**
+ * An input's body from its controls: the two numbers mean what the distribution says ("" for the form's value).
+ * @param {string} field
+ * @param {string} distribution normal, uniform or lognormal
+ * @param {string} first
+ * @param {string} second
+ * @returns {{field: string, distribution: string} & Record<string, string | number>}
+ */
 export function inputBody(field, distribution, first, second) {
   const names = { normal: ["mean", "std"], uniform: ["low", "high"], lognormal: ["median", "sigma"] }[distribution];
   const body = { field, distribution };
@@ -23,6 +40,10 @@ export function inputBody(field, distribution, first, second) {
 /** Inputs that describe a table fluid's state (its model's temperature or composition). */
 const STATE_FIELDS = ["temperature_c", "mass_fraction"];
 
+/**
+ * @param {ParamsForm} page
+ * @param {Palette} colors
+ */
 export function initUncertainty(page, colors) {
   const plot = new Plot($("plot-band"), { xLabel: "t [s]", yLabel: "x [m]", timeCursor: false, colors });
   plot.onResize = () => plot.present();
@@ -40,7 +61,7 @@ export function initUncertainty(page, colors) {
       uniform: ["js.uncertainty.low", "js.uncertainty.high"],
       lognormal: ["js.uncertainty.median_of", "js.uncertainty.sigma_ln"],
     };
-    const [a, b] = names[$(`u-dist-${k}`).value].map((key) => t(key));
+    const [a, b] = names[/** @type {HTMLSelectElement} */ ($(`u-dist-${k}`)).value].map((key) => t(key));
     $(`u-a-label-${k}`).textContent = a;
     $(`u-b-label-${k}`).textContent = b;
   }
@@ -48,8 +69,8 @@ export function initUncertainty(page, colors) {
   function read() {
     const { errors, body } = page.readFields(MAP_BASE_FIELDS);
     const inputs = rows
-      .filter((k) => $(`u-field-${k}`).value)
-      .map((k) => inputBody($(`u-field-${k}`).value, $(`u-dist-${k}`).value, $(`u-a-${k}`).value.trim(), $(`u-b-${k}`).value.trim()));
+      .filter((k) => /** @type {HTMLSelectElement} */ ($(`u-field-${k}`)).value)
+      .map((k) => inputBody(/** @type {HTMLSelectElement} */ ($(`u-field-${k}`)).value, /** @type {HTMLSelectElement} */ ($(`u-dist-${k}`)).value, /** @type {HTMLInputElement} */ ($(`u-a-${k}`)).value.trim(), /** @type {HTMLInputElement} */ ($(`u-b-${k}`)).value.trim()));
     if (!inputs.length) errors.push(["form", t("js.uncertainty.no_input")]);
     // A fluid's state is uncertain only for a fluid of the table: a custom fluid has its properties, not a model.
     for (const input of inputs) {
@@ -58,8 +79,8 @@ export function initUncertainty(page, colors) {
       }
     }
     for (const input of inputs) delete body[input.field];
-    const study = { base: body, inputs, samples: Number($("u-samples").value), seed: Number($("u-seed").value) };
-    study.sensitivity_metric = $("u-metric").value;
+    const study = { base: body, inputs, samples: Number(/** @type {HTMLInputElement} */ ($("u-samples")).value), seed: Number(/** @type {HTMLInputElement} */ ($("u-seed")).value) };
+    study.sensitivity_metric = /** @type {HTMLSelectElement} */ ($("u-metric")).value;
     return { errors, body: study };
   }
 

@@ -1,6 +1,6 @@
-"""Screenshots of the page for water, glycerin and blood at desktop and phone widths, and of its studies, into docs/.
+"""Screenshots of the page for water, glycerin and blood at desktop and phone widths, and of its studies, into docs/images/.
 
-    python docs/screenshots.py [--base-url http://127.0.0.1:8000]
+    python bench/screenshots.py [--base-url http://127.0.0.1:8000]
 
 Without --base-url the service is started on a free port and stopped afterwards. Chromium is taken
 from CHROMIUM_PATH or PATH, as in the browser tests.
@@ -24,8 +24,8 @@ import httpx
 import numpy as np
 from playwright.sync_api import expect, sync_playwright
 
-DOCS = Path(__file__).resolve().parent
-REPO = DOCS.parent
+REPO = Path(__file__).resolve().parents[1]
+IMAGES = REPO / "docs" / "images"  # where the README and the documentation site take them from
 LAUNCH_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update", "--no-first-run"]
 # Each paper case with Euler beside RK4 and RK45, frozen at a moment when the sphere is off its rest position.
 CASES = {"water": 2.2, "glycerin": 0.55, "blood": 2.2}
@@ -176,7 +176,7 @@ def shrink(path: Path) -> None:
         write_indexed(path, read_rgb(path))
 
 
-def studies_screenshot(page, path: Path) -> None:  # noqa: ANN001
+def studies_screenshot(page, path: Path) -> None:
     """The accuracy study and the fluid comparison of glycerin: the results column, from the study to the table's first rows."""
     page.goto(STUDIES_QUERY)
     expect(page.locator("#results")).to_have_attribute("data-state", "ready")
@@ -202,7 +202,7 @@ def studies_screenshot(page, path: Path) -> None:  # noqa: ANN001
 
 
 def main() -> None:
-    """Write docs/page-<fluid>-desktop.png, docs/page-<fluid>-phone.png and docs/page-studies-desktop.png."""
+    """Write docs/images/page-<fluid>-desktop.png, page-<fluid>-phone.png and page-studies-desktop.png."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--base-url", help="a running service; default: start one")
     args = parser.parse_args()
@@ -216,7 +216,7 @@ def main() -> None:
                 expect(page.locator("#results")).to_have_attribute("data-state", "ready")
                 page.locator("#scrub").fill(str(moment))
                 expect(page.locator("#clock")).to_have_attribute("data-time", str(moment))
-                path = DOCS / f"page-{fluid}-{width_name}.png"
+                path = IMAGES / f"page-{fluid}-{width_name}.png"
                 page.locator("#scrub").blur()
                 if width_name == "desktop":
                     # From the header to the plots: the form, the animation, the boxes and all four plots.
@@ -229,7 +229,7 @@ def main() -> None:
                 shrink(path)
                 print(f"{path.relative_to(REPO)}: {path.stat().st_size // 1024} KB")
             if width_name == "desktop":
-                path = DOCS / "page-studies-desktop.png"
+                path = IMAGES / "page-studies-desktop.png"
                 studies_screenshot(page, path)
                 shrink(path)
                 print(f"{path.relative_to(REPO)}: {path.stat().st_size // 1024} KB")
