@@ -91,9 +91,13 @@ def server() -> Iterator[str]:
     yield from pages.serve()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser() -> Iterator[Any]:
-    """One headless Chromium for the whole run (each test opens its own context)."""
+    """One headless Chromium for a module's tests (each test opens its own context).
+
+    Not one for the whole run: Playwright's synchronous API keeps an event loop running in this thread while it is
+    started, and a later module of the same worker may run its own (``asyncio.run``). A launch takes about a second.
+    """
     yield from pages.launch()
 
 

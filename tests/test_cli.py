@@ -20,6 +20,7 @@ START_TIMEOUT_S = 60.0  # a cold start compiles the numba kernels once
 # Warm-up (every kernel and route exercised before /readyz) is not what these tests are about; tests/test_kernels.py
 # and the container test start with it. Off, a server answers within its import time.
 NO_WARM_UP = {"VISCOSPRING_WARM_UP": "false"}
+REQUEST_TIMEOUT_S = 60.0  # a hang guard, not a speed limit
 
 
 def free_port() -> int:
@@ -57,7 +58,7 @@ def test_python_m_app_serves_on_the_chosen_port(how: str) -> None:
         assert response.status_code == 200
         assert response.json()["status"] == "ok"
         assert "server" not in response.headers
-        page = httpx.get(f"http://127.0.0.1:{port}/", timeout=5.0)
+        page = httpx.get(f"http://127.0.0.1:{port}/", timeout=REQUEST_TIMEOUT_S)
         assert page.status_code == 200
         assert "viscospring" in page.text
     finally:
@@ -172,8 +173,9 @@ def test_two_workers_serve_and_each_reports_its_metrics() -> None:
     base = f"http://127.0.0.1:{port}"
     try:
         wait_healthy(f"{base}/readyz", process)
-        assert httpx.get(f"{base}/simulate?max_points=10", timeout=10.0).status_code == 200
-        assert "viscospring_requests_total" in httpx.get(f"{base}/metrics", timeout=10.0).text
+        # generous: a worker's first run loads the kernels and the fluid models, on a machine perhaps shared
+        assert httpx.get(f"{base}/simulate?max_points=10", timeout=REQUEST_TIMEOUT_S).status_code == 200
+        assert "viscospring_requests_total" in httpx.get(f"{base}/metrics", timeout=REQUEST_TIMEOUT_S).text
     finally:
         process.terminate()
         process.communicate(timeout=30)
@@ -185,7 +187,7 @@ def test_the_log_names_each_request_by_its_id() -> None:
     base = f"http://127.0.0.1:{port}"
     try:
         wait_healthy(f"{base}/healthz", process)
-        response = httpx.get(f"{base}/fluids/water", headers={"x-request-id": "trace-7"}, timeout=10.0)
+        response = httpx.get(f"{base}/fluids/water", headers={"x-request-id": "trace-7"}, timeout=REQUEST_TIMEOUT_S)
         assert response.headers["x-request-id"] == "trace-7"
     finally:
         process.terminate()

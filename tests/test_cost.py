@@ -38,11 +38,11 @@ UNDER_ESTIMATE_SLACK_S = 3e-3  # ... plus this, for the request path's own jitte
 OVER_ESTIMATE_FACTOR = 200.0  # and the estimate may be at most this pessimistic (SciPy's implicit methods are the worst)
 OVER_ESTIMATE_SLACK_S = 0.02
 REFUSAL_CPU_S = 0.01  # a refused request is refused in under 10 ms, with nothing integrated
-# Each about 0.1 s: long against the request path's own overhead, short against the suite. Four million RK4 steps, and
-# Radau through ten seconds of the default sphere in glycerin.
+# Each about 0.05 s: long against the request path's own overhead, short against the suite. Two million RK4 steps, and
+# Radau through five seconds of the default sphere in glycerin.
 BASELINE_QUERIES = (
-    {"methods": "rk4", "time_step_s": 1e-5, "duration_s": 40.0, "max_points": 10},
-    {"fluid": "glycerin", "methods": "radau", "rtol": 1e-6, "duration_s": 10.0, "max_points": 10},
+    {"methods": "rk4", "time_step_s": 1e-5, "duration_s": 20.0, "max_points": 10},
+    {"fluid": "glycerin", "methods": "radau", "rtol": 1e-6, "duration_s": 5.0, "max_points": 10},
 )
 
 

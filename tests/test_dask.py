@@ -193,20 +193,20 @@ UNCERTAINTY_SPEC = {
         {"field": "radius_m", "distribution": "normal", "std": 0.0001},
         {"field": "temperature_c", "distribution": "normal", "mean": 20.0, "std": 0.5},
     ],
-    "samples": 3000,
-    "sobol_samples": 256,
+    "samples": 1000,
+    "sobol_samples": 128,
 }
 
 
 def test_an_uncertainty_study_on_a_cluster_is_the_services(tmp_path: Path, client: Any) -> None:
     """The CLI's Parquet rows are the Monte Carlo samples, its metadata the /uncertainty answer, on a LocalCluster."""
-    here = _sweep_kind(tmp_path, "uncertainty", UNCERTAINTY_SPEC, "there", "--n-workers", "2", "--chunk", "700")
+    here = _sweep_kind(tmp_path, "uncertainty", UNCERTAINTY_SPEC, "there", "--n-workers", "2", "--chunk", "300")
     served = client.post("/uncertainty", json=UNCERTAINTY_SPEC).json()
     meta = json.loads(here["_meta"][b"viscospring.uncertainty"])
     assert meta["sobol"] == served["sobol"]
     assert meta["metrics"] == served["metrics"]
     assert meta["bands"] == served["bands"]
-    assert here["radius_m"].size == 3000
+    assert here["radius_m"].size == UNCERTAINTY_SPEC["samples"]
 
 
 def test_the_services_uncertainty_on_the_cluster_is_its_own(

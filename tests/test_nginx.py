@@ -66,7 +66,8 @@ def proxied(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, Pat
     site = site.replace("server 127.0.0.1:8000;", f"server 127.0.0.1:{app_port};").replace("listen 80;", f"listen 127.0.0.1:{proxy_port};")
     site = site.replace("client_header_timeout 10s;", f"client_header_timeout {HEADER_TIMEOUT_S}s;")
     (prefix / "viscospring.conf").write_text(site)
-    env = {**os.environ, "VISCOSPRING_TRUSTED_PROXIES": "127.0.0.1", "VISCOSPRING_CLIENT_SHARE": "1"}
+    # warm-up off: readiness is not the subject here (the container test starts with it)
+    env = {**os.environ, "VISCOSPRING_TRUSTED_PROXIES": "127.0.0.1", "VISCOSPRING_CLIENT_SHARE": "1", "VISCOSPRING_WARM_UP": "false"}
     log = prefix / "service.log"
     with log.open("w") as sink, (prefix / "nginx.log").open("w") as proxy_sink:
         service = subprocess.Popen([sys.executable, "-m", "app", "--port", str(app_port)], cwd=ROOT, env=env, stdout=sink, stderr=sink)
