@@ -42,6 +42,7 @@ NONLINEAR_SPEC = {
 }
 
 pytestmark = pytest.mark.dask
+CLUSTER_STOP_S = 3.0  # a terminated scheduler or worker gets this long before it is killed
 
 
 def _free_port() -> int:
@@ -74,8 +75,20 @@ def _same(a: dict[str, np.ndarray], b: dict[str, np.ndarray]) -> None:
             assert np.array_equal(column, b[name], equal_nan=column.dtype.kind == "f"), name
 
 
-def test_a_local_cluster_gives_the_in_process_numbers(tmp_path: Path) -> None:
-    here = _sweep(tmp_path, LINEAR_SPEC, "here", "--in-process", "--chunk", "1000")
+@pytest.fixture(scope="module")
+def linear_here(tmp_path_factory: pytest.TempPathFactory) -> dict[str, np.ndarray]:
+    """The linear sweep in process, once for the module: the numbers every cluster must give."""
+    return _sweep(tmp_path_factory.mktemp("linear"), LINEAR_SPEC, "here", "--in-process", "--chunk", "1000")
+
+
+@pytest.fixture(scope="module")
+def nonlinear_here(tmp_path_factory: pytest.TempPathFactory) -> dict[str, np.ndarray]:
+    """The nonlinear sweep in process, in the chunks the cluster gets."""
+    return _sweep(tmp_path_factory.mktemp("nonlinear"), NONLINEAR_SPEC, "here", "--in-process", "--chunk", "40")
+
+
+def test_a_local_cluster_gives_the_in_process_numbers(tmp_path: Path, linear_here: dict[str, np.ndarray]) -> None:
+    here = linear_here
     there = _sweep(tmp_path, LINEAR_SPEC, "there", "--n-workers", "2", "--chunk", "777")
     _same(here, there)
     assert here["radius_m"].size == 12_000
@@ -125,22 +138,27 @@ def cluster() -> Iterator[tuple[str, list[subprocess.Popen]]]:
         process.terminate()
     for process in [*workers, scheduler]:
         try:
-            process.wait(timeout=20)
-        except subprocess.TimeoutExpired:
+            process.wait(timeout=CLUSTER_STOP_S)
+        except subprocess.TimeoutExpired:  # a worker still closing its connections: nothing of it is needed any more
             process.kill()
+            process.wait(timeout=20)
 
 
-def test_a_real_cluster_gives_the_in_process_numbers(tmp_path: Path, cluster: tuple[str, list[subprocess.Popen]]) -> None:
+def test_a_real_cluster_gives_the_in_process_numbers(
+    tmp_path: Path, cluster: tuple[str, list[subprocess.Popen]], linear_here: dict[str, np.ndarray]
+) -> None:
     address, _ = cluster
-    here = _sweep(tmp_path, LINEAR_SPEC, "here", "--in-process")
+    here = linear_here
     there = _sweep(tmp_path, LINEAR_SPEC, "there", "--scheduler", address, "--chunk", "500")
     _same(here, there)
 
 
-def test_a_worker_killed_mid_run_is_survived(tmp_path: Path, cluster: tuple[str, list[subprocess.Popen]]) -> None:
+def test_a_worker_killed_mid_run_is_survived(
+    tmp_path: Path, cluster: tuple[str, list[subprocess.Popen]], nonlinear_here: dict[str, np.ndarray]
+) -> None:
     """Thirty chunks of RK4 batches; one worker is killed once the run is under way: Dask retries its tasks on the other."""
     address, workers = cluster
-    here = _sweep(tmp_path, NONLINEAR_SPEC, "here", "--in-process", "--chunk", "40")
+    here = nonlinear_here
     spec_path = tmp_path / "killed.json"
     spec_path.write_text(json.dumps(NONLINEAR_SPEC))
     out = tmp_path / "killed.parquet"

@@ -32,8 +32,10 @@ drag near critical damping with a weak history force) keep their accuracy.
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import mpmath
 import numpy as np
@@ -43,6 +45,17 @@ from scipy.special import wofz
 ROOT_DIGITS = 40  # digits of the roots and residues: a near-double root's residues (~1/separation) cancel to this
 ROOT_EXTRA_PRECISION = 60  # bits mpmath's polyroots adds while iterating (it then keeps ROOT_DIGITS)
 ROOT_MAX_STEPS = 200  # Durand-Kerner iterations allowed (about 20 suffice for simple roots)
+# mpmath 1.4 added polyroots' ``asc`` and deprecates its default, descending coefficients, with a DeprecationWarning
+# (an error under the suite's filterwarnings); 1.3 has no ``asc`` and takes them descending only. Both run the same
+# Durand-Kerner iteration on the same monic polynomial, so either call gives the same roots to the last bit.
+POLYROOTS_TAKES_ASC = "asc" in inspect.signature(mpmath.polyroots).parameters
+
+
+def quartic_roots(m: float, b: float, c: float, k: float) -> list[Any]:
+    """The four roots of ``m z^4 + b z^3 + c z^2 + k`` as mpmath numbers, at the caller's working precision."""
+    if POLYROOTS_TAKES_ASC:
+        return list(mpmath.polyroots([k, 0, c, b, m], maxsteps=ROOT_MAX_STEPS, extraprec=ROOT_EXTRA_PRECISION, asc=True))
+    return list(mpmath.polyroots([m, b, c, 0, k], maxsteps=ROOT_MAX_STEPS, extraprec=ROOT_EXTRA_PRECISION))
 
 
 @dataclass(frozen=True)
@@ -59,7 +72,7 @@ class BassetOscillator:
         """``(z_j, R_j per unit y0, R_j per unit v0)``: the roots of ``P`` and the residues of ``Y`` at them."""
         m, b, c, k = self.inertia_kg, self.history_kg_per_sqrt_s, self.damping_kg_per_s, self.stiffness_n_per_m
         with mpmath.workdps(ROOT_DIGITS):
-            roots = mpmath.polyroots([m, b, c, 0, k], maxsteps=ROOT_MAX_STEPS, extraprec=ROOT_EXTRA_PRECISION)
+            roots = quartic_roots(m, b, c, k)
             slopes = [((4 * m * z + 3 * b) * z + 2 * c) * z for z in roots]
             per_y0 = [((m * z + b) * z + c) / dp for z, dp in zip(roots, slopes, strict=True)]
             per_v0 = [m / dp for dp in slopes]
