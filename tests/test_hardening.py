@@ -276,3 +276,38 @@ def test_text_answers_are_compressed_and_the_page_is_revalidated(client) -> None
     assert run.headers["content-encoding"] == "gzip"
     assert "cache-control" not in run.headers  # an answer is not the page's to cache: the service's own cache keeps it
     assert "content-encoding" not in client.get("/healthz", headers={"accept-encoding": "gzip"}).headers  # too small to gain
+
+
+# Found by the fuzzing: RK4 diverges at its first step in a very viscous custom fluid, so its arrays are NaN (null in
+# the JSON) beside the other methods' finite ones. orjson 3.12.0 to 3.13.0 overran its output buffer on this answer
+# ("realloc(): invalid next size") and aborted the whole process, so it runs in a process of its own here.
+DIVERGED_RUN = {
+    "initial_velocity_m_per_s": 1.412, "fluid": "custom", "viscosity_pa_s": 25000.0, "density_kg_m3": 20.0,
+    "time_step_s": 0.01, "methods": ["rk4", "rk45", "exact"], "atol": 0.05, "max_points": 1024,
+}  # fmt: skip
+DIVERGED_SCRIPT = """
+import json, sys
+sys.path.insert(0, "tests")
+from conftest import build_app, client_for
+for client in client_for(build_app()):
+    response = client.post("/simulate", json=json.loads(sys.argv[1]))
+    print(json.dumps({"status": response.status_code, "body": json.loads(response.content)}))
+"""
+
+
+def test_an_answer_with_a_diverged_method_is_encoded_without_harm() -> None:
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    done = subprocess.run(
+        [sys.executable, "-c", DIVERGED_SCRIPT, json.dumps(DIVERGED_RUN)],
+        cwd=Path(__file__).resolve().parents[1], capture_output=True, text=True, timeout=300, check=False,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    answer = json.loads(done.stdout.splitlines()[-1])
+    assert answer["status"] == 200
+    rk4 = answer["body"]["results"]["rk4"]
+    assert rk4["x_m"][0] == pytest.approx(0.1)
+    assert all(x is None for x in rk4["x_m"][1:])  # null from the divergence on
+    assert all(x is not None for x in answer["body"]["results"]["exact"]["x_m"])
