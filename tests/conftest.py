@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable, Iterator
 from typing import Any
 
 import httpx
+import image
 import pages
 import pytest
 from anyio.from_thread import start_blocking_portal
@@ -18,21 +20,42 @@ from app.web.settings import Settings
 TEST_SETTINGS = {"rate_limit_per_minute": 0, "warm_up": False}
 # Tests that need a tool beside Python or take seconds each; everything else is marked `quick` (the development subset).
 HEAVY_MARKERS = frozenset({"browser", "fuzz", "nginx", "container", "dask", "slow"})
+# The order in which pytest-xdist hands modules to its workers, by what their tests take, dearest first, so that the
+# workers finish together; the quick modules after these, and the container's last (its image builds meanwhile).
+SCHEDULE = ("fuzz", "browser", "dask", "slow", "nginx")
+SCHEDULED_LAST = "container"
+
+
+def _rank(marks: set[str]) -> int:
+    if SCHEDULED_LAST in marks:
+        return len(SCHEDULE) + 1
+    return min((SCHEDULE.index(mark) for mark in marks if mark in SCHEDULE), default=len(SCHEDULE))
 
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """Mark the quick tests, and say which tests share a worker under pytest-xdist (``--dist loadgroup``).
+    """Mark the quick tests, and say which tests share a worker under pytest-xdist (``--dist loadgroup``) and in what order.
 
-    Every browser test runs on one worker, which starts the service and Chromium once; every other module stays on
-    one worker, so that its module-scoped fixtures (a Dask cluster, a proxy, a fuzzed schema) start once.
+    Each module stays on one worker, so that its module-scoped fixtures (a Dask cluster, a proxy, a fuzzed schema,
+    Chromium) start once; modules are handed out dearest first, each keeping its own order of tests.
     """
+    ranks: dict[str, int] = {}
     for item in items:
         marks = {mark.name for mark in item.iter_markers()}
         if not marks & HEAVY_MARKERS:
             item.add_marker(pytest.mark.quick)
-        group = "browser" if "browser" in marks else item.nodeid.split("::", 1)[0]
+        group = item.nodeid.split("::", 1)[0]
         item.add_marker(pytest.mark.xdist_group(group))
+        ranks[group] = min(ranks.get(group, len(SCHEDULE) + 1), _rank(marks))
+    items.sort(key=lambda item: ranks[item.nodeid.split("::", 1)[0]])
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Start building the container image as soon as the tests that run it are collected (``tests/image.py``)."""
+    if session.config.option.collectonly:
+        return
+    if shutil.which("podman") and any(item.get_closest_marker("container") for item in session.items):
+        image.start()
 
 
 def build_app(**overrides: Any) -> FastAPI:

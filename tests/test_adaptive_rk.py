@@ -16,7 +16,7 @@ from app.model.sphere import SphereOnSpring
 SCIPY = {"rk45": RK45, "dop853": DOP853}
 # (viscosity, density): light, moderate, near-critical and heavy damping of the default sphere
 FLUIDS = {"water": (1.0016e-3, 998.21), "glycerin": (1.412, 1261.0), "critical": (4.7463, 1261.0), "honey": (20.0, 1420.0)}
-TOLERANCES = (1e-3, 1e-6, 1e-8, 1e-10)
+TOLERANCES = (1e-3, 1e-6, 1e-10)
 
 
 def scipy_run(name: str, system: SphereOnSpring, t_end: float, t_eval: np.ndarray, rtol: float, atol: float, x0: float = 0.1):

@@ -11,32 +11,23 @@ import os
 import shutil
 import socket
 import subprocess
-import tempfile
 import time
 from collections.abc import Iterator
-from pathlib import Path
 
 import httpx
+import image
 import pytest
+from image import TAG
 
-ROOT = Path(__file__).resolve().parents[1]
-TAG = "localhost/viscospring:test"
 NAME = "viscospring-test"
-BUILD_TIMEOUT_S = 900  # the base (about a minute) and the image (about two: dependencies and the kernel cache)
 START_TIMEOUT_S = 120
 
 pytestmark = pytest.mark.container
 
 
-def _podman_env() -> dict[str, str]:
-    conf = Path(tempfile.gettempdir()) / "viscospring-containers.conf"
-    conf.write_text("[containers]\ndefault_ulimits = []\n")
-    return {**os.environ, "CONTAINERS_CONF": str(conf)}
-
-
 def _podman(*args: str, timeout: float = 120, check: bool = True) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        ["podman", "--runtime", "runc", *args], env=_podman_env(), capture_output=True, text=True, timeout=timeout, check=check
+        ["podman", "--runtime", "runc", *args], env=image.podman_env(), capture_output=True, text=True, timeout=timeout, check=check
     )
 
 
@@ -53,10 +44,8 @@ def container() -> Iterator[str]:
         if os.environ.get("CI") == "true":
             pytest.fail("podman is not installed; .ci/run installs Debian's podman, runc and debootstrap")
         pytest.skip("podman is not installed (apt-get install podman runc debootstrap)")
-    build = subprocess.run(
-        [str(ROOT / "deploy" / "container" / "build.sh"), TAG], env=_podman_env(), capture_output=True, text=True, timeout=BUILD_TIMEOUT_S
-    )
-    assert build.returncode == 0, build.stdout[-3000:] + build.stderr[-3000:]
+    status, log = image.wait()  # started in the background when the suite was collected (tests/image.py)
+    assert status == 0, log
     _podman("rm", "--force", NAME, check=False)
     port = _free_port()
     _podman(

@@ -37,6 +37,7 @@ UNDER_ESTIMATE_FACTOR = 1.2  # a run may cost at most this much more than its es
 UNDER_ESTIMATE_SLACK_S = 3e-3  # ... plus this, for the request path's own jitter
 OVER_ESTIMATE_FACTOR = 200.0  # and the estimate may be at most this pessimistic (SciPy's implicit methods are the worst)
 OVER_ESTIMATE_SLACK_S = 0.02
+WORST_REPEATS = 2  # runs of about a second each: the lesser of two already leaves out a one-off disturbance
 REFUSAL_CPU_S = 0.01  # a refused request is refused in under 10 ms, with nothing integrated
 # Each about 0.05 s: long against the request path's own overhead, short against the suite. Two million RK4 steps, and
 # Radau through five seconds of the default sphere in glycerin.
@@ -168,7 +169,7 @@ def test_the_worst_valid_request_of_a_kind_stays_within_the_budget(base: dict[st
     job = simulation_job(SimulationQuery.model_validate(query), TABLE, "query", "", LIMITS)
     assert job.cost.seconds <= LIMITS.cpu_seconds
     slowdown = _slowdown()
-    response, measured = _cpu(lambda: job.work(cancel_flag()))
+    response, measured = _cpu(lambda: job.work(cancel_flag()), repeats=WORST_REPEATS)
     assert response.status_code == 200
     assert measured <= slowdown * (LIMITS.cpu_seconds * UNDER_ESTIMATE_FACTOR + 0.05), (query, job.cost.parts, measured, slowdown)
     assert len(response.body) < 5_000_000
