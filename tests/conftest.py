@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import collections
 import shutil
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -37,9 +38,11 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """Mark the quick tests, and say which tests share a worker under pytest-xdist (``--dist loadgroup``) and in what order.
 
     Each module stays on one worker, so that its module-scoped fixtures (a Dask cluster, a proxy, a fuzzed schema,
-    Chromium) start once; modules are handed out dearest first, each keeping its own order of tests.
+    Chromium) start once; modules are handed out dearest first (by their markers, then by their number of tests), each
+    keeping its own order of tests. ``--no-loadscope-reorder`` (in ``pyproject.toml``) keeps pytest-xdist to this order.
     """
     ranks: dict[str, int] = {}
+    sizes: collections.Counter[str] = collections.Counter(item.nodeid.split("::", 1)[0] for item in items)
     for item in items:
         marks = {mark.name for mark in item.iter_markers()}
         if not marks & HEAVY_MARKERS:
@@ -47,7 +50,7 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
         group = item.nodeid.split("::", 1)[0]
         item.add_marker(pytest.mark.xdist_group(group))
         ranks[group] = min(ranks.get(group, len(SCHEDULE) + 1), _rank(marks))
-    items.sort(key=lambda item: ranks[item.nodeid.split("::", 1)[0]])
+    items.sort(key=lambda item: (ranks[module := item.nodeid.split("::", 1)[0]], -sizes[module]))
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:

@@ -216,9 +216,12 @@ UNCERTAINTY_SPEC = {
 }
 
 
-def test_an_uncertainty_study_on_a_cluster_is_the_services(tmp_path: Path, client: Any) -> None:
-    """The CLI's Parquet rows are the Monte Carlo samples, its metadata the /uncertainty answer, on a LocalCluster."""
-    here = _sweep_kind(tmp_path, "uncertainty", UNCERTAINTY_SPEC, "there", "--n-workers", "2", "--chunk", "300")
+def test_an_uncertainty_study_on_a_cluster_is_the_services(
+    tmp_path: Path, cluster: tuple[str, list[subprocess.Popen]], client: Any
+) -> None:
+    """The CLI's Parquet rows are the Monte Carlo samples, its metadata the /uncertainty answer, on a real cluster."""
+    address, _ = cluster
+    here = _sweep_kind(tmp_path, "uncertainty", UNCERTAINTY_SPEC, "there", "--scheduler", address, "--chunk", "300")
     served = client.post("/uncertainty", json=UNCERTAINTY_SPEC).json()
     meta = json.loads(here["_meta"][b"viscospring.uncertainty"])
     assert meta["sobol"] == served["sobol"]
