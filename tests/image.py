@@ -43,8 +43,9 @@ def start() -> None:
         os.close(os.open(run / "started", os.O_CREAT | os.O_EXCL | os.O_WRONLY))
     except FileExistsError:
         return
-    # The shell leaves the build running in the background and exits at once, so no process of the suite owns it.
-    script = '("$0" "$1" > "$2/log" 2>&1; echo $? > "$2/status.part" && mv "$2/status.part" "$2/status") < /dev/null &'
+    # The shell leaves the build running in the background and exits at once, so no process of the suite owns it; at
+    # the lowest priority, the build takes the CPU the tests leave idle (waiting on browsers, servers and clusters).
+    script = '(nice -n 19 "$0" "$1" > "$2/log" 2>&1; echo $? > "$2/status.part" && mv "$2/status.part" "$2/status") < /dev/null &'
     subprocess.run(["sh", "-c", script, str(BUILD), TAG, str(run)], env=podman_env(), cwd=ROOT, check=True, start_new_session=True)
 
 
