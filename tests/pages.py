@@ -36,6 +36,11 @@ LAUNCH_ARGS = [
 DESKTOP = {"width": 1280, "height": 900}
 PHONE = {"width": 360, "height": 800}
 START_TIMEOUT_S = 60.0
+# How long an assertion on the page waits (Playwright's own default is 5 s): as long as an action may, since a run can
+# be the first use of a kernel, which a fresh checkout compiles (numba's cache is empty) while the other worker is busy.
+EXPECT_TIMEOUT_MS = 15_000
+ACTION_TIMEOUT_MS = 15_000
+RUN_TIMEOUT_MS = 60_000  # a run that compiles several kernels for the first time, on a loaded machine
 # Records CSP violations before any page script runs.
 CSP_PROBE = """
 window.__cspViolations = [];
@@ -128,6 +133,9 @@ def launch() -> Iterator[Any]:
         from playwright.sync_api import sync_playwright
     except ImportError:
         missing("Playwright for Python is not installed")
+    from playwright.sync_api import expect
+
+    expect.set_options(timeout=EXPECT_TIMEOUT_MS)
     with sync_playwright() as playwright:
         chromium = playwright.chromium.launch(executable_path=executable, args=LAUNCH_ARGS)
         yield chromium
@@ -190,7 +198,7 @@ class Watched:
         """Wait until the page shows its `run`-th successful run."""
         from playwright.sync_api import expect
 
-        expect(self.page.locator("#results")).to_have_attribute("data-run", str(run))
+        expect(self.page.locator("#results")).to_have_attribute("data-run", str(run), timeout=RUN_TIMEOUT_MS)
 
 
 def add_csp(route: Any) -> None:
@@ -223,7 +231,7 @@ def page_opener(browser: Any, server: str) -> Iterator[Callable[..., Watched]]:
             context = browser.new_context(
                 viewport=viewport or DESKTOP, accept_downloads=True, base_url=server, color_scheme=color_scheme, locale=locale
             )
-            context.set_default_timeout(15_000)
+            context.set_default_timeout(ACTION_TIMEOUT_MS)
             context.route("**/*", add_csp)
             context.add_init_script(CSP_PROBE)
             contexts.append(context)
