@@ -14,7 +14,7 @@ A quoted figure in ``docs/*.md`` is a span that names the file and the key it co
 
 The span's text must be exactly ``format(value, spec)``. Without ``--write`` this lists every figure whose text
 differs from its source and exits 1 if any does; with ``--write`` it rewrites those texts from their sources (after
-the benchmarks are run again). ``tests/test_site.py`` makes the same check independently.
+the benchmarks are run again). ``tests/test_site.py`` makes the same check with these rules.
 """
 
 from __future__ import annotations
@@ -48,7 +48,10 @@ def lookup(data: Any, key: str) -> Any:
 
 
 def reduce(value: Any, how: str | None) -> Any:
+    """A figure's value: as it is, or a list of numbers reduced by ``how``; a list or an object needs a ``how``."""
     if how is None:
+        if isinstance(value, list | dict):
+            raise ValueError("a list or an object needs a data-reduce")
         return value
     numbers = sorted(float(v) for v in value)
     if how == "median":

@@ -2,7 +2,7 @@
 
 A quoted figure is ``<span data-source="bench/results/X.json" data-key="a.b" data-format=".3g">text</span>`` with
 optional ``data-reduce``, ``data-over`` and ``data-scale`` (docs/development.md, "Quoted figures"; ``python -m
-bench.figures --write`` rewrites the texts after the benchmarks are run again). This file checks them on its own.
+bench.figures --write`` rewrites the texts after the benchmarks are run again, by the rules this file checks with).
 """
 
 from __future__ import annotations
@@ -11,7 +11,6 @@ import importlib.util
 import json
 import os
 import re
-import statistics
 import subprocess
 import sys
 from pathlib import Path
@@ -20,13 +19,13 @@ from urllib.parse import unquote, urlsplit
 
 import pytest
 
+from bench import figures
+
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 PAGES = sorted(DOCS.glob("*.md"))
 README_MAX_LINES = 250
 BUILD_TIMEOUT_S = 120
-FIGURE = re.compile(r"<span\b(?P<attributes>[^>]*\bdata-source=[^>]*)>(?P<text>[^<]*)</span>")
-ATTRIBUTE = re.compile(r'([\w-]+)="([^"]*)"')
 KNOWN_ATTRIBUTES = {"data-source", "data-key", "data-format", "data-reduce", "data-over", "data-scale"}
 # Markdown links and images, [text](target) and ![alt](target), outside code; and <img src> / <a href> in raw HTML.
 LINK = re.compile(r"!?\[[^\]]*\]\((?P<target><[^>]*>|[^)\s]+)(?:\s+\"[^\"]*\")?\)")
@@ -65,53 +64,20 @@ def test_the_site_builds_strictly(tmp_path: Path) -> None:
 # --- quoted figures ----------------------------------------------------------------------------------------
 
 
-def _value(data: Any, key: str) -> Any:
-    """The value at a dotted key path; at each level the longest run of parts that names a key is taken."""
-    parts = key.split(".")
-    while parts:
-        for end in range(len(parts), 0, -1):
-            name = ".".join(parts[:end])
-            if isinstance(data, dict) and name in data:
-                data, parts = data[name], parts[end:]
-                break
-        else:
-            raise KeyError(f"{key}: no key {parts[0]!r}")
-    return data
-
-
-def _reduced(value: Any, how: str | None) -> Any:
-    if how is None:
-        assert not isinstance(value, list | dict), "a list or an object needs a data-reduce"
-        return value
-    numbers = sorted(float(v) for v in value)
-    if how in ("median", "mean", "min", "max"):
-        return {"median": statistics.median, "mean": statistics.fmean, "min": min, "max": max}[how](numbers)
-    percentile = re.fullmatch(r"p(\d{1,2})", how)
-    assert percentile, f"unknown data-reduce {how!r}"
-    return numbers[min(len(numbers) - 1, int(int(percentile[1]) / 100 * len(numbers)))]
-
-
 def _expected(attributes: dict[str, str]) -> str:
+    """What the span must say, by ``bench.figures`` (the same rules ``--write`` applies)."""
     source = ROOT / attributes["data-source"]
     assert source.is_file(), f"{attributes['data-source']} does not exist: run the benchmark that writes it"
-    data = json.loads(source.read_text(encoding="utf-8"))
-    how = attributes.get("data-reduce")
-    value = _reduced(_value(data, attributes["data-key"]), how)
-    if "data-over" in attributes:
-        value = value / _reduced(_value(data, attributes["data-over"]), how)
-    if "data-scale" in attributes:
-        value = value * float(attributes["data-scale"])
-    spec = attributes["data-format"]
-    if spec.endswith("d") and isinstance(value, float) and value.is_integer():
-        value = int(value)
-    return format(value, spec)
+    value = figures.lookup(json.loads(source.read_text(encoding="utf-8")), attributes["data-key"])
+    assert "data-reduce" in attributes or not isinstance(value, list | dict), "a list or an object needs a data-reduce"
+    return figures.figure_text(attributes, ROOT)
 
 
 def _figures() -> list[Any]:
     found = []
     for page in PAGES:
-        for match in FIGURE.finditer(page.read_text(encoding="utf-8")):
-            attributes = dict(ATTRIBUTE.findall(match["attributes"]))
+        for match in figures.FIGURE.finditer(page.read_text(encoding="utf-8")):
+            attributes = dict(figures.ATTRIBUTE.findall(match["attributes"]))
             found.append(pytest.param(page.name, attributes, match["text"], id=f"{page.name}:{attributes.get('data-key')}"))
     return found
 
